@@ -1,0 +1,11 @@
+//! One module per subcommand: each defines its clap `Args` and a `run` function.
+
+pub mod bench;
+pub mod codegen;
+pub mod convert;
+pub mod demo;
+pub mod eval;
+pub mod fit;
+pub mod inspect;
+pub mod render;
+pub mod spectra;
