@@ -5,11 +5,19 @@ use std::process::ExitCode;
 /// `sharp bench` subcommands.
 #[derive(clap::Subcommand)]
 pub enum BenchCommand {
-    /// Fit benchmarks (not yet implemented).
-    Fit {},
+    /// Fit speed: reduced versus direct solver, whole-fit time.
+    Fit(super::fit::BenchArgs),
+    /// Render cost and colour error of every carrier on the same paths.
+    Render(super::render::BenchArgs),
+    /// Conversion throughput of spectra to sharp coefficients.
+    Convert(super::convert::BenchArgs),
 }
 
 /// Runs a `sharp bench` subcommand.
-pub fn run(_cmd: BenchCommand) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`sharp bench` is not implemented yet")
+pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
+    match cmd {
+        BenchCommand::Fit(a) => super::fit::run_bench(a),
+        BenchCommand::Render(a) => super::render::run_bench(a),
+        BenchCommand::Convert(a) => super::convert::run_bench(a),
+    }
 }

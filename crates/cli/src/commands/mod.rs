@@ -9,3 +9,4 @@ pub mod fit;
 pub mod inspect;
 pub mod render;
 pub mod spectra;
+pub mod spectra_xyz;

@@ -10,3 +10,12 @@ pub struct Args {}
 pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
     anyhow::bail!("`sharp render` is not implemented yet")
 }
+
+/// Arguments of `sharp bench render`.
+#[derive(clap::Args)]
+pub struct BenchArgs {}
+
+/// Runs `sharp bench render`.
+pub fn run_bench(_args: BenchArgs) -> anyhow::Result<ExitCode> {
+    anyhow::bail!("`sharp bench render` is not implemented yet")
+}

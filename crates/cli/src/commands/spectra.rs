@@ -1,15 +1,17 @@
-//! `sharp spectra import|check|xyz` (not yet implemented).
+//! `sharp spectra import|check|xyz`.
 
 use std::process::ExitCode;
 
 /// `sharp spectra` subcommands.
 #[derive(clap::Subcommand)]
 pub enum SpectraCommand {
-    /// Validate, resample and write spectra as one wide CSV.
-    Import {},
+    /// XYZ, xy and Lab of every spectrum in a file.
+    Xyz(super::spectra_xyz::Args),
 }
 
 /// Runs a `sharp spectra` subcommand.
-pub fn run(_cmd: SpectraCommand) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`sharp spectra` is not implemented yet")
+pub fn run(cmd: SpectraCommand) -> anyhow::Result<ExitCode> {
+    match cmd {
+        SpectraCommand::Xyz(a) => super::spectra_xyz::run(a),
+    }
 }
