@@ -88,8 +88,9 @@ pub struct FitReport {
     pub materials: Vec<String>,
     /// Final value of the sharpening objective.
     pub cost: f64,
-    /// Wall-clock seconds of the fit (not part of byte-identical comparisons: see bundle docs).
-    pub seconds: f64,
+    /// Wall-clock seconds of the fit. `None` in bundles written without `--record-timing`, so
+    /// that the same inputs give a byte-identical bundle.
+    pub seconds: Option<f64>,
     /// Input files by content hash.
     pub inputs: Vec<InputFile>,
     /// Present when m was chosen automatically.
