@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The project's test command (README "Test"): every Rust test of the workspace, then the
+# independent Python verification against colour-science. Creates its own virtual environment.
+#
+# Optional system packages make more tests run instead of skip (CI installs them):
+#   mesa-vulkan-drivers libvulkan1  - the wgpu/lavapipe GPU-API shader tests
+#   glslang-tools                   - the reference GLSL compiler check
+#   chromium                        - the headless-browser check of the demo report
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-/tmp}"
+
+step() { printf '\n==> %s\n' "$*"; }
+
+step "Rust tests (cargo test --workspace)"
+cargo test --workspace --locked
+
+step "Python environment"
+scripts/setup_venv.sh
+PY="${SHARP_VENV:-$PWD/.venv}/bin/python"
+
+step "Building the sharp binary used by the verification scripts"
+cargo build --locked -p sharp-cli
+export SHARP_BIN="$PWD/target/debug/sharp"
+
+for script in scripts/verify_*.py; do
+  step "python $script"
+  "$PY" "$script"
+done
+
+step "All tests passed"
