@@ -5,8 +5,11 @@
 //! Everything downstream (colorimetry, basis fitting, bundles, the path tracer) works on
 //! [`SampledSpectrum`] values that share one [`Grid`]; the default is 400-700 nm every 5 nm.
 
+pub mod diagnostic;
 pub mod grid;
+pub mod ingest;
 pub mod spectrum;
 
+pub use diagnostic::{Diagnostic, Severity};
 pub use grid::{Grid, GridError, MAX_WAVELENGTH_NM, MIN_WAVELENGTH_NM};
 pub use spectrum::{SampledSpectrum, SpectrumKind, SpectrumSet, TabulatedSpectrum};

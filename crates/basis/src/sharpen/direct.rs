@@ -1,0 +1,38 @@
+//! The direct ("sledgehammer") objective: one residual per light x material (and per light x
+//! sampled material pair). Exactly the sum the problem states; slow on big sets, kept to
+//! verify the reduced objective and for small scenes.
+
+use super::objective::{Objective, OneBounceBlock, PairInputs, TwoBounceBlock};
+use super::FitData;
+use nalgebra::DMatrix;
+
+/// The objective with every light x material pair as its own residual.
+pub fn direct_objective(data: &FitData) -> Objective {
+    let q = data.q;
+    let b = q.tr_mul(data.materials);
+    let mut one = Vec::new();
+    let mut two = Vec::new();
+    for e in data.lights.column_iter() {
+        let light = q.tr_mul(&e);
+        let targets = q.tr_mul(&scale_rows(data.materials, e.as_slice()));
+        one.push(OneBounceBlock { light: light.clone(), materials: b.clone(), targets });
+        if let Some((left, right)) = &data.pairs {
+            let products = scale_rows(&left.component_mul(right), e.as_slice());
+            two.push(TwoBounceBlock {
+                light,
+                inputs: PairInputs::Explicit { left: q.tr_mul(left), right: q.tr_mul(right) },
+                targets: q.tr_mul(&products),
+            });
+        }
+    }
+    Objective::new(q.ncols(), one, two, data.two_bounce_weight, data.max_cond)
+}
+
+/// `diag(e) x` for spectra stored as columns.
+pub(crate) fn scale_rows(x: &DMatrix<f64>, e: &[f64]) -> DMatrix<f64> {
+    let mut out = x.clone();
+    for (r, mut row) in out.row_iter_mut().enumerate() {
+        row *= e[r];
+    }
+    out
+}

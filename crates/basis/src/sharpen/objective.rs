@@ -1,0 +1,261 @@
+//! The sharpening objective shared by every solver, and its analytic gradient.
+//!
+//! Everything happens in the m-dimensional coefficient space of the orthonormal basis Q
+//! (`||Q x|| = ||x||`). With `P = T^-1`, a light's coefficients are `u = P Q^T E`, a
+//! material's `v = P Q^T S`, and the sharp one-bounce residual is
+//!
+//! ```text
+//! r = T (u o v) - Q^T (E o S)              (o = componentwise product)
+//! ```
+//!
+//! A second bounce replaces `v` by `h = (P b_j) o (P b_k) = diag(P Y P^T)` with
+//! `Y = sym(b_j b_k^T)`, so that compressed pair sets (any symmetric Y) use the same formula.
+//! The cost is the residual energy relative to the target energy, per bounce:
+//!
+//! ```text
+//! cost = sum ||r1||^2 / sum ||c1||^2  +  w2 * sum ||r2||^2 / sum ||c2||^2  +  penalty(cond T)
+//! ```
+//!
+//! Gradient (derived by differentiating `dP = -P dT P`; `z = T^T r`, `w = u o h`):
+//!
+//! ```text
+//! dC/dT = 2 r w^T - 2 P^T [ (z o h) u^T + X ],   X = (z o u o v) v^T          (one bounce)
+//!                                                X = 2 diag(z o u) P Y P^T     (two bounces)
+//! ```
+//!
+//! The penalty keeps T well conditioned: `rho * max(0, ln(cond T / max_cond))^2`, with
+//! `d ln cond / dT = u_1 v_1^T / s_1 - u_m v_m^T / s_m` from the SVD `T = U S V^T`.
+
+use nalgebra::{DMatrix, DVector};
+
+/// One light's one-bounce data in Q coefficients. Columns of `materials` and `targets` are
+/// paired: material `Q^T S_j` and target `Q^T (E o S_j)`. They may be real materials
+/// (direct) or compressed virtual ones (reduced); the cost is the same.
+#[derive(Clone, Debug)]
+pub struct OneBounceBlock {
+    /// `Q^T E` (m).
+    pub light: DVector<f64>,
+    /// Material coefficients, m x K.
+    pub materials: DMatrix<f64>,
+    /// Target coefficients, m x K.
+    pub targets: DMatrix<f64>,
+}
+
+/// The material side of a light's second-bounce data.
+#[derive(Clone, Debug)]
+pub enum PairInputs {
+    /// Explicit pairs: `Q^T S_j` and `Q^T S_k` as paired columns (m x N each).
+    Explicit {
+        /// First material of each pair.
+        left: DMatrix<f64>,
+        /// Second material of each pair.
+        right: DMatrix<f64>,
+    },
+    /// Compressed pairs: one symmetric m x m matrix Y per virtual pair.
+    Compressed {
+        /// The matrices Y.
+        ys: Vec<DMatrix<f64>>,
+    },
+}
+
+/// One light's second-bounce data: pair inputs and targets `Q^T (E o S_j o S_k)` (m x N).
+#[derive(Clone, Debug)]
+pub struct TwoBounceBlock {
+    /// `Q^T E` (m).
+    pub light: DVector<f64>,
+    /// Material pairs.
+    pub inputs: PairInputs,
+    /// Target coefficients, m x N.
+    pub targets: DMatrix<f64>,
+}
+
+/// The full objective: blocks for every light and the weights that combine them.
+#[derive(Clone, Debug)]
+pub struct Objective {
+    /// Basis size.
+    pub m: usize,
+    /// One-bounce blocks, one per light.
+    pub one: Vec<OneBounceBlock>,
+    /// Second-bounce blocks, one per light (empty for one-bounce fits).
+    pub two: Vec<TwoBounceBlock>,
+    /// `1 / sum ||targets||^2` over the one-bounce blocks.
+    pub one_scale: f64,
+    /// `1 / sum ||targets||^2` over the second-bounce blocks (0 when there are none).
+    pub two_scale: f64,
+    /// Weight of the relative second-bounce cost.
+    pub two_bounce_weight: f64,
+    /// cond(T) above which the penalty acts.
+    pub max_cond: f64,
+    /// Penalty strength rho.
+    pub cond_penalty: f64,
+}
+
+/// The parts of the objective at one T.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evaluation {
+    /// Relative one-bounce residual energy.
+    pub one_bounce: f64,
+    /// Relative second-bounce residual energy (0 without second-bounce blocks).
+    pub two_bounce: f64,
+    /// Conditioning penalty.
+    pub penalty: f64,
+    /// 2-norm condition number of T.
+    pub cond: f64,
+    /// `one_bounce + w2 * two_bounce + penalty`.
+    pub total: f64,
+}
+
+impl Objective {
+    /// Assemble an objective from blocks; the scales are the inverse target energies.
+    pub fn new(
+        m: usize,
+        one: Vec<OneBounceBlock>,
+        two: Vec<TwoBounceBlock>,
+        two_bounce_weight: f64,
+        max_cond: f64,
+    ) -> Objective {
+        let e1: f64 = one.iter().map(|b| b.targets.norm_squared()).sum();
+        let e2: f64 = two.iter().map(|b| b.targets.norm_squared()).sum();
+        Objective {
+            m,
+            one,
+            two,
+            one_scale: if e1 > 0.0 { 1.0 / e1 } else { 0.0 },
+            two_scale: if e2 > 0.0 { 1.0 / e2 } else { 0.0 },
+            two_bounce_weight,
+            max_cond,
+            cond_penalty: DEFAULT_COND_PENALTY,
+        }
+    }
+
+    /// The objective at `t`, and its gradient when `want_gradient`. `None` when T is
+    /// singular or anything is not finite (callers treat that as "infinitely bad").
+    pub fn evaluate(&self, t: &DMatrix<f64>, want_gradient: bool) -> Option<(Evaluation, Option<DMatrix<f64>>)> {
+        let m = self.m;
+        let p = t.clone().try_inverse()?;
+        let svd = t.clone().svd(want_gradient, want_gradient);
+        let sv = &svd.singular_values;
+        let (imax, imin) = (sv.imax(), sv.imin());
+        let (smax, smin) = (sv[imax], sv[imin]);
+        if !(smin > 0.0) || !smax.is_finite() {
+            return None;
+        }
+        let cond = smax / smin;
+        let mut ga = DMatrix::<f64>::zeros(m, m);
+        let mut gb = DMatrix::<f64>::zeros(m, m);
+        let w1 = self.one_scale;
+        let w2 = self.two_scale * self.two_bounce_weight;
+
+        let mut one_energy = 0.0;
+        for block in &self.one {
+            let u = &p * &block.light;
+            let v = &p * &block.materials;
+            let w = scale_rows(&v, &u);
+            let r = t * &w - &block.targets;
+            one_energy += r.norm_squared();
+            if want_gradient {
+                let z = t.tr_mul(&r);
+                let s = row_sums(&z.component_mul(&v));
+                ga += (&r * w.transpose()) * w1;
+                gb += (&s * u.transpose() + scale_rows(&z, &u) * v.transpose()) * w1;
+            }
+        }
+
+        let mut two_energy = 0.0;
+        for block in &self.two {
+            let u = &p * &block.light;
+            match &block.inputs {
+                PairInputs::Explicit { left, right } => {
+                    let vl = &p * left;
+                    let vr = &p * right;
+                    let h = vl.component_mul(&vr);
+                    let w = scale_rows(&h, &u);
+                    let r = t * &w - &block.targets;
+                    two_energy += r.norm_squared();
+                    if want_gradient {
+                        let z = t.tr_mul(&r);
+                        let s = row_sums(&z.component_mul(&h));
+                        let zu = scale_rows(&z, &u);
+                        ga += (&r * w.transpose()) * w2;
+                        gb += (&s * u.transpose()
+                            + zu.component_mul(&vl) * vr.transpose()
+                            + zu.component_mul(&vr) * vl.transpose())
+                            * w2;
+                    }
+                }
+                PairInputs::Compressed { ys } => {
+                    let py: Vec<DMatrix<f64>> = ys.iter().map(|y| &p * y).collect();
+                    let mut h = DMatrix::<f64>::zeros(m, ys.len());
+                    for (k, pyk) in py.iter().enumerate() {
+                        for g in 0..m {
+                            h[(g, k)] = pyk.row(g).dot(&p.row(g));
+                        }
+                    }
+                    let w = scale_rows(&h, &u);
+                    let r = t * &w - &block.targets;
+                    two_energy += r.norm_squared();
+                    if want_gradient {
+                        let z = t.tr_mul(&r);
+                        let s = row_sums(&z.component_mul(&h));
+                        let zu = scale_rows(&z, &u);
+                        let mut acc = DMatrix::<f64>::zeros(m, m);
+                        for (k, pyk) in py.iter().enumerate() {
+                            acc += scale_rows(pyk, &zu.column(k).into_owned());
+                        }
+                        ga += (&r * w.transpose()) * w2;
+                        gb += (&s * u.transpose() + acc * p.transpose() * 2.0) * w2;
+                    }
+                }
+            }
+        }
+
+        let excess = (cond / self.max_cond).ln();
+        let penalty = if excess > 0.0 { self.cond_penalty * excess * excess } else { 0.0 };
+        let one_bounce = one_energy * self.one_scale;
+        let two_bounce = two_energy * self.two_scale;
+        let total = one_bounce + self.two_bounce_weight * two_bounce + penalty;
+        if !total.is_finite() {
+            return None;
+        }
+        let grad = if want_gradient {
+            let mut g = ga * 2.0 - p.transpose() * gb * 2.0;
+            if excess > 0.0 {
+                let (u, vt) = (svd.u.as_ref()?, svd.v_t.as_ref()?);
+                let dlog = u.column(imax) * vt.row(imax) / smax - u.column(imin) * vt.row(imin) / smin;
+                g += dlog * (2.0 * self.cond_penalty * excess);
+            }
+            if g.iter().any(|x| !x.is_finite()) {
+                return None;
+            }
+            Some(g)
+        } else {
+            None
+        };
+        Some((Evaluation { one_bounce, two_bounce, penalty, cond, total }, grad))
+    }
+}
+
+/// Penalty strength rho. Costs are relative energies (typically 1e-5..1e-2), so rho = 10
+/// makes exceeding `max_cond` by 1 % cost about 1e-3, more than any residual gain seen, while
+/// leaving the objective smooth enough for L-BFGS.
+pub const DEFAULT_COND_PENALTY: f64 = 10.0;
+
+/// `diag(s) x`: row r of x times s[r].
+fn scale_rows(x: &DMatrix<f64>, s: &DVector<f64>) -> DMatrix<f64> {
+    let mut out = x.clone();
+    for (r, mut row) in out.row_iter_mut().enumerate() {
+        row *= s[r];
+    }
+    out
+}
+
+fn row_sums(x: &DMatrix<f64>) -> DVector<f64> {
+    DVector::from_iterator(x.nrows(), x.row_iter().map(|r| r.sum()))
+}
+
+/// 2-norm condition number of a square matrix (infinity when singular).
+pub fn condition_number(t: &DMatrix<f64>) -> f64 {
+    let sv = t.clone().svd(false, false).singular_values;
+    let (smax, smin) = (sv.max(), sv.min());
+    if smin > 0.0 { smax / smin } else { f64::INFINITY }
+}

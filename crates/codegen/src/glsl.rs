@@ -1,0 +1,151 @@
+//! GLSL output: `#version 450` (or `#version 300 es`), `const` globals, a `SharpCoefficients`
+//! struct of `vec4` fields and plain functions. The body uses only what GLSL ES 3.00 also has
+//! (const arrays of structs, `mat4x3`, `uint`), so the two versions differ only in the first
+//! lines.
+
+use crate::header::header_lines;
+use crate::identifier::{comment_text, unique_constants};
+use crate::input::{CodegenInput, NamedCoefficients};
+use crate::literal::f32_literal;
+use crate::packing::{pack, vec4_count};
+use crate::CodegenError;
+use std::fmt::Write;
+
+/// Which GLSL dialect the `#version` line declares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GlslVersion {
+    /// Desktop GLSL 4.50 (Vulkan, OpenGL 4.5).
+    Core450,
+    /// GLSL ES 3.00 (OpenGL ES 3.0, WebGL 2), with `highp` default precision.
+    Es300,
+}
+
+/// Generates the GLSL text: a `#version` line, the constants and functions. A shader using it
+/// appends (or `#include`s after it) its own interface and `main`.
+pub fn generate_glsl(
+    input: &CodegenInput,
+    version: GlslVersion,
+    with_tables: bool,
+) -> Result<String, CodegenError> {
+    input.validate()?;
+    let m = input.m();
+    let k = vec4_count(m);
+    let mut s = String::new();
+    match version {
+        GlslVersion::Core450 => s.push_str("#version 450\n"),
+        // Fragment shaders have no default float precision in ES; coefficients need highp.
+        GlslVersion::Es300 => s.push_str("#version 300 es\nprecision highp float;\nprecision highp int;\n"),
+    }
+    let dialect = match version {
+        GlslVersion::Core450 => "GLSL 450; the same body compiles as GLSL ES 3.00 with `--glsl-version 300es`",
+        GlslVersion::Es300 => "GLSL ES 3.00",
+    };
+    for line in header_lines(input, dialect) {
+        s.push_str(&line);
+        s.push('\n');
+    }
+    s.push('\n');
+    let _ = writeln!(s, "// Number of sharp coefficients.");
+    let _ = writeln!(s, "const uint SHARP_M = {m}u;");
+    let _ = writeln!(s, "// Number of vec4 holding them.");
+    let _ = writeln!(s, "const uint SHARP_VEC4_COUNT = {k}u;");
+    s.push('\n');
+
+    let _ = writeln!(s, "// m sharp coefficients: coefficient i is lane i % 4 of field c(i / 4); unused lanes are 0.");
+    let _ = writeln!(s, "struct SharpCoefficients {{");
+    for j in 0..k {
+        let _ = writeln!(s, "    vec4 c{j};");
+    }
+    let _ = writeln!(s, "}};");
+    s.push('\n');
+
+    // Block j of M holds columns 4j..4j+3 as a mat4x3 (4 columns, 3 rows): M * c = sum_j
+    // block_j * c_j.
+    for j in 0..k {
+        let _ = writeln!(
+            s,
+            "// Columns {}..{} of M ({} from sharp coefficients); zero columns pad past m.",
+            4 * j,
+            4 * j + 3,
+            comment_text(&input.space)
+        );
+        let _ = writeln!(s, "const mat4x3 SHARP_TO_RGB_{j} = mat4x3(");
+        let cols = (4 * j..4 * j + 4)
+            .map(|c| {
+                let lits = (0..3)
+                    .map(|r| {
+                        let v = if c < m { input.to_rgb[r][c] } else { 0.0 };
+                        f32_literal(v, &format!("M[{r}][{c}]"))
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                Ok(format!("    vec3({})", lits.join(", ")))
+            })
+            .collect::<Result<Vec<_>, CodegenError>>()?;
+        let _ = writeln!(s, "{}", cols.join(",\n"));
+        let _ = writeln!(s, ");");
+    }
+    s.push('\n');
+
+    let fields = |f: &dyn Fn(usize) -> String| (0..k).map(f).collect::<Vec<_>>().join(", ");
+    let _ = writeln!(s, "// Componentwise product: light times material, or one more bounce.");
+    let _ = writeln!(s, "SharpCoefficients sharp_mul(SharpCoefficients a, SharpCoefficients b) {{");
+    let _ = writeln!(s, "    return SharpCoefficients({});", fields(&|j| format!("a.c{j} * b.c{j}")));
+    let _ = writeln!(s, "}}");
+    s.push('\n');
+    let _ = writeln!(s, "// Componentwise sum (accumulating paths).");
+    let _ = writeln!(s, "SharpCoefficients sharp_add(SharpCoefficients a, SharpCoefficients b) {{");
+    let _ = writeln!(s, "    return SharpCoefficients({});", fields(&|j| format!("a.c{j} + b.c{j}")));
+    let _ = writeln!(s, "}}");
+    s.push('\n');
+    let _ = writeln!(s, "// Scaling by a scalar (a BRDF value, a cosine, a pdf weight).");
+    let _ = writeln!(s, "SharpCoefficients sharp_scale(SharpCoefficients a, float k) {{");
+    let _ = writeln!(s, "    return SharpCoefficients({});", fields(&|j| format!("a.c{j} * k")));
+    let _ = writeln!(s, "}}");
+    s.push('\n');
+    let _ = writeln!(s, "// Linear {} colour of a colour signal: M times the coefficients.", comment_text(&input.space));
+    let _ = writeln!(s, "vec3 sharp_to_rgb(SharpCoefficients c) {{");
+    let terms = (0..k).map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}")).collect::<Vec<_>>().join(" + ");
+    let _ = writeln!(s, "    return {terms};");
+    let _ = writeln!(s, "}}");
+
+    if with_tables {
+        table(&mut s, "LIGHT", "lights", &input.lights)?;
+        table(&mut s, "MATERIAL", "materials", &input.materials)?;
+    }
+    Ok(s)
+}
+
+fn table(s: &mut String, kind: &str, plural: &str, entries: &[NamedCoefficients]) -> Result<(), CodegenError> {
+    s.push('\n');
+    let n = entries.len();
+    let _ = writeln!(s, "// The bundle's {plural}: index constants, then the coefficient table.");
+    let _ = writeln!(s, "const uint SHARP_{kind}_COUNT = {n}u;");
+    if n == 0 {
+        // GLSL has no zero-length arrays; the count alone tells the shader there are none.
+        return Ok(());
+    }
+    let names: Vec<String> = entries.iter().map(|e| e.name.clone()).collect();
+    for (i, id) in unique_constants(&format!("SHARP_{kind}"), &names).iter().enumerate() {
+        let _ = writeln!(s, "const uint {id} = {i}u;");
+    }
+    let _ = writeln!(s, "const SharpCoefficients SHARP_{kind}S[{n}] = SharpCoefficients[{n}](");
+    for (i, e) in entries.iter().enumerate() {
+        let _ = writeln!(s, "    // {i}: {}", comment_text(&e.name));
+        let vecs = pack(&e.coefficients)
+            .iter()
+            .enumerate()
+            .map(|(j, v)| {
+                let lits = v
+                    .iter()
+                    .enumerate()
+                    .map(|(l, x)| f32_literal(*x, &format!("{plural} '{}' coefficient {}", e.name, 4 * j + l)))
+                    .collect::<Result<Vec<_>, _>>()?;
+                Ok(format!("vec4({})", lits.join(", ")))
+            })
+            .collect::<Result<Vec<_>, CodegenError>>()?;
+        let sep = if i + 1 < n { "," } else { "" };
+        let _ = writeln!(s, "    SharpCoefficients({}){sep}", vecs.join(", "));
+    }
+    let _ = writeln!(s, ");");
+    Ok(())
+}

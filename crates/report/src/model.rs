@@ -1,0 +1,89 @@
+//! The numbers of a demo run: everything the HTML page shows is in [`DemoReport`], and the page
+//! is generated from it, so `report.json` and `report.html` cannot disagree.
+
+use serde::{Deserialize, Serialize};
+
+/// CIEDE2000 statistics over the pixels (or colour pairs) of one comparison.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DeStats {
+    /// Median dE00.
+    pub median: f64,
+    /// 99th percentile dE00.
+    pub p99: f64,
+    /// Largest dE00.
+    pub max: f64,
+}
+
+/// A published figure to compare against (Waddle 2013/2018, Cornell box, 17,000 reflectances).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Published {
+    /// Relative cost in the published path tracer (RGB = 1.0).
+    pub relative_cost: Option<f64>,
+    /// Published dE00 median / p99 / max, where given.
+    pub de00: Option<DeStats>,
+}
+
+/// One row of a speed-against-error table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// `rgb`, `pca`, `drew-finlayson`, `sharp`, `hero`, `spectral`.
+    pub representation: String,
+    /// Number of coefficients, for the basis representations.
+    pub m: Option<usize>,
+    /// Render time relative to the RGB carrier in the same run.
+    pub relative_cost: Option<f64>,
+    /// Render seconds.
+    pub seconds: Option<f64>,
+    /// Samples per pixel of the render (hero at equal time renders more or fewer).
+    pub spp: Option<u32>,
+    /// Per-pixel dE00 against the full spectral render (light-source pixels excluded).
+    pub de00: Option<DeStats>,
+    /// cond(T) of the basis, for sharp and Drew-Finlayson rows.
+    pub cond_t: Option<f64>,
+    /// The matching published figure, if any.
+    pub published: Option<Published>,
+    /// Render image (PNG, relative to the report directory).
+    pub image: Option<String>,
+    /// dE00 map (PNG, relative to the report directory).
+    pub de_map: Option<String>,
+}
+
+/// The table and images of one light.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LightSection {
+    /// `D65`, `A`, `F2` or `mix` ((D65 + A + F2) / 3).
+    pub light: String,
+    /// One row per representation.
+    pub rows: Vec<Row>,
+}
+
+/// Everything a demo run measured.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DemoReport {
+    /// `sharp` version that wrote the report.
+    pub tool_version: String,
+    /// True for a `--quick` run (smaller images, fewer samples, fewer m).
+    pub quick: bool,
+    /// Scene file rendered.
+    pub scene: String,
+    /// Image size in pixels.
+    pub size: [u32; 2],
+    /// Samples per pixel of the equal-sample renders.
+    pub spp: u32,
+    /// Maximum path depth.
+    pub max_depth: u32,
+    /// How Lab was computed for the dE00 values.
+    pub lab_reference: String,
+    /// One section per light.
+    pub lights: Vec<LightSection>,
+    /// Plot files (relative to the report directory): SVG and PNG.
+    pub plot_svg: String,
+    /// PNG version of the plot.
+    pub plot_png: String,
+    /// Bundles written, relative paths.
+    pub bundles: Vec<String>,
+    /// Total wall-clock seconds of the run.
+    pub seconds_total: f64,
+    /// Remarks (what was skipped, what was out of a fit's scope).
+    pub notes: Vec<String>,
+}

@@ -1,0 +1,383 @@
+//! Delimited text: wide CSV (first column wavelengths, one column per named spectrum) and
+//! long CSV (one row per spectrum: first column the name, wavelengths as column headers).
+//!
+//! The delimiter is sniffed from the first non-comment line: `;` if it has at least as many
+//! semicolons as commas, else `,`, else a tab, else runs of spaces. With `;`, tab or spaces,
+//! a single `,` inside a number is a decimal comma (`0,25`), as European spreadsheets write.
+//! Fields may be double-quoted (RFC 4180: `""` is a quote, quoted fields may hold the
+//! delimiter or a newline). Blank lines and lines starting with `#` are skipped; trailing
+//! empty fields (a trailing delimiter, as spreadsheets write) are ignored.
+//!
+//! Wide or long is decided by the first data row: if its first cell is a number, the first
+//! column holds wavelengths (wide); if it is text and every other header cell is a wavelength
+//! (`380`, `380nm`, `nm380`, ...), each row is a spectrum (long). A wide file whose first line
+//! is all numbers has no header; its spectra are named after the file.
+
+use super::{number_diagnostic, parse_number, parse_wavelength_label, Pos, RawSample, RawSpectrum};
+use crate::Diagnostic;
+use std::path::Path;
+
+/// What separates fields.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Delimiter {
+    /// `,`
+    Comma,
+    /// `;`
+    Semicolon,
+    /// a tab
+    Tab,
+    /// one or more spaces or tabs
+    Whitespace,
+}
+
+impl Delimiter {
+    fn char(self) -> Option<char> {
+        match self {
+            Delimiter::Comma => Some(','),
+            Delimiter::Semicolon => Some(';'),
+            Delimiter::Tab => Some('\t'),
+            Delimiter::Whitespace => None,
+        }
+    }
+}
+
+/// One field of a record, with where its content starts.
+#[derive(Clone, Debug)]
+pub(crate) struct Field {
+    pub text: String,
+    pub quoted: bool,
+    pub at: Pos,
+}
+
+/// One record (usually one line).
+#[derive(Clone, Debug)]
+pub(crate) struct Record {
+    pub fields: Vec<Field>,
+    pub line: usize,
+}
+
+/// Chooses the delimiter from the first line that is neither blank nor a comment.
+pub fn sniff_delimiter(text: &str) -> Delimiter {
+    let line = text
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
+        .unwrap_or("");
+    let (mut commas, mut semis, mut tabs, mut in_q) = (0, 0, 0, false);
+    for c in line.chars() {
+        match c {
+            '"' => in_q = !in_q,
+            ',' if !in_q => commas += 1,
+            ';' if !in_q => semis += 1,
+            '\t' if !in_q => tabs += 1,
+            _ => {}
+        }
+    }
+    if semis > 0 && semis >= commas {
+        Delimiter::Semicolon
+    } else if commas > 0 {
+        Delimiter::Comma
+    } else if tabs > 0 {
+        Delimiter::Tab
+    } else {
+        Delimiter::Whitespace
+    }
+}
+
+/// Splits text into records, tracking the line and column of every field.
+pub(crate) fn split_records(text: &str, delim: Delimiter, diags: &mut Vec<Diagnostic>) -> Vec<Record> {
+    let d = delim.char();
+    let mut records = Vec::new();
+    let mut fields: Vec<Field> = Vec::new();
+    let mut field = Field { text: String::new(), quoted: false, at: Pos::new(1, 1) };
+    let mut field_started = false; // saw a non-blank character or a quote in this field
+    let (mut line, mut col) = (1usize, 0usize);
+    let mut record_line = 1usize;
+    let (mut in_quotes, mut after_quote, mut reported_after_quote) = (false, false, false);
+    let mut chars = text.chars().peekable();
+
+    let finish_field = |fields: &mut Vec<Field>, field: &mut Field, next_at: Pos| {
+        let mut f = std::mem::replace(field, Field { text: String::new(), quoted: false, at: next_at });
+        if !f.quoted {
+            f.text = f.text.trim().to_string();
+        }
+        fields.push(f);
+    };
+
+    while let Some(c) = chars.next() {
+        col += 1;
+        if in_quotes {
+            match c {
+                '"' if chars.peek() == Some(&'"') => {
+                    chars.next();
+                    col += 1;
+                    field.text.push('"');
+                }
+                '"' => {
+                    in_quotes = false;
+                    after_quote = true;
+                }
+                '\r' => {}
+                '\n' => {
+                    field.text.push('\n');
+                    line += 1;
+                    col = 0;
+                }
+                _ => field.text.push(c),
+            }
+            continue;
+        }
+        let is_sep = match d {
+            Some(dc) => c == dc,
+            None => c == ' ' || c == '\t',
+        };
+        if c == '\r' {
+            continue;
+        }
+        if c == '\n' {
+            if field_started || !fields.is_empty() {
+                finish_field(&mut fields, &mut field, Pos::new(line + 1, 1));
+                records.push(Record { fields: std::mem::take(&mut fields), line: record_line });
+            }
+            line += 1;
+            col = 0;
+            record_line = line;
+            field = Field { text: String::new(), quoted: false, at: Pos::new(line, 1) };
+            field_started = false;
+            after_quote = false;
+            reported_after_quote = false;
+            continue;
+        }
+        if is_sep {
+            if d.is_none() && !field_started {
+                // Runs of spaces are one separator; leading spaces separate nothing.
+                field.at = Pos::new(line, col + 1);
+                continue;
+            }
+            finish_field(&mut fields, &mut field, Pos::new(line, col + 1));
+            field_started = false;
+            after_quote = false;
+            reported_after_quote = false;
+            continue;
+        }
+        if c == '"' && !field_started {
+            in_quotes = true;
+            field.quoted = true;
+            field.at = Pos::new(line, col);
+            field_started = true;
+            continue;
+        }
+        if after_quote {
+            if !c.is_whitespace() && !reported_after_quote {
+                diags.push(
+                    Diagnostic::error(format!("unexpected '{c}' after the closing quote of a field"))
+                        .at(line, col),
+                );
+                reported_after_quote = true;
+            }
+            continue;
+        }
+        if !field_started && !c.is_whitespace() {
+            field.at = Pos::new(line, col);
+            field_started = true;
+        }
+        field.text.push(c);
+    }
+    if in_quotes {
+        diags.push(
+            Diagnostic::error("unterminated quoted field: the closing '\"' is missing")
+                .at(field.at.line, field.at.col),
+        );
+    }
+    if field_started || !fields.is_empty() {
+        finish_field(&mut fields, &mut field, Pos::new(line, col + 1));
+        records.push(Record { fields, line: record_line });
+    }
+    records
+        .into_iter()
+        .filter_map(|mut r| {
+            let first = r.fields.first()?;
+            if !first.quoted && first.text.starts_with('#') {
+                return None;
+            }
+            while r.fields.last().is_some_and(|f| !f.quoted && f.text.is_empty()) {
+                r.fields.pop();
+            }
+            if r.fields.is_empty() { None } else { Some(r) }
+        })
+        .collect()
+}
+
+/// Parses wide or long CSV text into raw spectra.
+pub(crate) fn parse(text: &str, path: &Path, diags: &mut Vec<Diagnostic>) -> Vec<RawSpectrum> {
+    let delim = sniff_delimiter(text);
+    let decimal_comma = delim != Delimiter::Comma;
+    let records = split_records(text, delim, diags);
+    let Some(header) = records.first() else {
+        return Vec::new();
+    };
+    let num = |f: &Field| parse_number(&f.text, decimal_comma).is_ok();
+    if header.fields.iter().all(num) {
+        return parse_wide(&records, None, path, decimal_comma, diags);
+    }
+    let long = records.get(1).is_some_and(|r| !num(&r.fields[0]))
+        && header.fields.len() >= 2
+        && header.fields[1..].iter().all(|f| parse_wavelength_label(&f.text).is_some());
+    if long {
+        parse_long(&records, decimal_comma, diags)
+    } else {
+        parse_wide(&records[1..], Some(header), path, decimal_comma, diags)
+    }
+}
+
+fn ragged(r: &Record, expected: usize) -> Diagnostic {
+    let col = r.fields.get(expected).or(r.fields.last()).map(|f| f.at.col).unwrap_or(1);
+    Diagnostic::error(format!(
+        "row has {} field(s) but the header has {expected} (ragged row)",
+        r.fields.len()
+    ))
+    .at(r.line, col)
+}
+
+/// Wide: `rows` are data rows; `header` is `None` for a file without a header line.
+fn parse_wide(
+    rows: &[Record],
+    header: Option<&Record>,
+    path: &Path,
+    decimal_comma: bool,
+    diags: &mut Vec<Diagnostic>,
+) -> Vec<RawSpectrum> {
+    let mut spectra: Vec<RawSpectrum> = match header {
+        Some(h) => h.fields[1..]
+            .iter()
+            .map(|f| RawSpectrum { name: f.text.clone(), name_at: f.at, samples: Vec::new() })
+            .collect(),
+        None => {
+            let first = &rows[0];
+            let stem = path.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "spectrum".into());
+            let n = first.fields.len().saturating_sub(1);
+            diags.push(
+                Diagnostic::warning(format!(
+                    "no header line: the first column is taken as wavelengths and the spectra are named after the file ('{stem}'{})",
+                    if n > 1 { format!(", '{stem}-2', ...") } else { String::new() }
+                ))
+                .at(first.line, 1),
+            );
+            (1..=n)
+                .map(|i| RawSpectrum {
+                    name: if n == 1 { stem.clone() } else { format!("{stem}-{i}") },
+                    name_at: first.fields[i].at,
+                    samples: Vec::new(),
+                })
+                .collect()
+        }
+    };
+    let width = spectra.len() + 1;
+    if width < 2 {
+        let line = header.map(|h| h.line).unwrap_or(1);
+        diags.push(
+            Diagnostic::error(
+                "only one column: a wide CSV needs a wavelength column and at least one spectrum column",
+            )
+            .at(line, 1),
+        );
+        return Vec::new();
+    }
+    for r in rows {
+        if r.fields.len() != width {
+            diags.push(ragged(r, width));
+            continue;
+        }
+        let wl = &r.fields[0];
+        let nm = match parse_number(&wl.text, decimal_comma) {
+            Ok(v) => v,
+            Err(e) => {
+                diags.push(number_diagnostic(e, &wl.text, "wavelength", wl.at));
+                continue;
+            }
+        };
+        for (spec, f) in spectra.iter_mut().zip(&r.fields[1..]) {
+            match parse_number(&f.text, decimal_comma) {
+                Ok(value) => spec.samples.push(RawSample { nm, nm_at: wl.at, value, value_at: f.at }),
+                Err(e) => diags.push(number_diagnostic(e, &f.text, &format!("'{}' at {nm} nm", spec.name), f.at)),
+            }
+        }
+    }
+    spectra
+}
+
+/// Long: the header holds wavelengths, every following row is `name, value, value, ...`.
+fn parse_long(records: &[Record], decimal_comma: bool, diags: &mut Vec<Diagnostic>) -> Vec<RawSpectrum> {
+    let header = &records[0];
+    let wavelengths: Vec<(f64, Pos)> = header.fields[1..]
+        .iter()
+        .map(|f| (parse_wavelength_label(&f.text).unwrap_or(f64::NAN), f.at))
+        .collect();
+    let width = header.fields.len();
+    let mut out = Vec::new();
+    for r in &records[1..] {
+        if r.fields.len() != width {
+            diags.push(ragged(r, width));
+            continue;
+        }
+        let name = &r.fields[0];
+        let mut spec = RawSpectrum { name: name.text.clone(), name_at: name.at, samples: Vec::new() };
+        for (&(nm, nm_at), f) in wavelengths.iter().zip(&r.fields[1..]) {
+            match parse_number(&f.text, decimal_comma) {
+                Ok(value) => spec.samples.push(RawSample { nm, nm_at, value, value_at: f.at }),
+                Err(e) => diags.push(number_diagnostic(e, &f.text, &format!("'{}' at {nm} nm", spec.name), f.at)),
+            }
+        }
+        out.push(spec);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn split(t: &str, d: Delimiter) -> Vec<Vec<String>> {
+        let mut diags = Vec::new();
+        let r = split_records(t, d, &mut diags);
+        assert!(diags.is_empty(), "{diags:?}");
+        r.into_iter().map(|r| r.fields.into_iter().map(|f| f.text).collect()).collect()
+    }
+
+    #[test]
+    fn quoted_fields_and_line_endings() {
+        let r = split("nm,\"a, \"\"b\"\"\",c\r\n400,1,2\r\n\r\n# note\n405,3,4,\n", Delimiter::Comma);
+        assert_eq!(r, vec![vec!["nm", "a, \"b\"", "c"], vec!["400", "1", "2"], vec!["405", "3", "4"]]);
+    }
+
+    #[test]
+    fn columns_are_located() {
+        let mut diags = Vec::new();
+        let r = split_records("nm; x\n400;  0,5\n", Delimiter::Semicolon, &mut diags);
+        assert_eq!(r[1].fields[1].at, Pos::new(2, 7));
+        assert_eq!(r[0].fields[1].at, Pos::new(1, 5));
+    }
+
+    #[test]
+    fn whitespace_separated() {
+        let r = split("  nm   a\tb\n400 1 2\n", Delimiter::Whitespace);
+        assert_eq!(r, vec![vec!["nm", "a", "b"], vec!["400", "1", "2"]]);
+    }
+
+    #[test]
+    fn unterminated_quote_is_reported() {
+        let mut diags = Vec::new();
+        split_records("nm,\"abc\n400,1\n", Delimiter::Comma, &mut diags);
+        assert_eq!(diags.len(), 1);
+        assert_eq!((diags[0].line, diags[0].column), (Some(1), Some(4)));
+    }
+
+    #[test]
+    fn sniffs_delimiters() {
+        assert_eq!(sniff_delimiter("nm;a;b\n"), Delimiter::Semicolon);
+        assert_eq!(sniff_delimiter("# x;y\nnm,a,b\n"), Delimiter::Comma);
+        assert_eq!(sniff_delimiter("nm\ta\n"), Delimiter::Tab);
+        assert_eq!(sniff_delimiter("nm a\n"), Delimiter::Whitespace);
+        assert_eq!(sniff_delimiter("\"a;b\",c\n"), Delimiter::Comma);
+    }
+}

@@ -1,0 +1,526 @@
+//! Reading spectral data files: CSV (wide or long), JSON and CGATS.17, with validation.
+//!
+//! [`read_path`] picks the format from the file extension (`.csv`, `.json`,
+//! `.cgats`/`.cgt`/`.ti3`/`.it8`) and, for anything else (`.txt`, no extension), from the
+//! content: a leading `{` or `[` is JSON, a `CGATS`/`CTI3` first line or a
+//! `BEGIN_DATA_FORMAT` keyword is CGATS, everything else is CSV. Each parser turns text into
+//! located raw spectra; the checks that apply to every format (wavelength order and range,
+//! finite and non-negative values, percent versus fraction, unique names) live here, so the
+//! three formats report the same problems in the same words.
+//!
+//! Every problem is a [`Diagnostic`] with file, line and column. Reading never stops at the
+//! first error: all problems in a file are collected, so `sharp spectra check` can list them.
+
+pub mod cgats;
+pub mod csv;
+pub mod json;
+
+use crate::diagnostic::{dedup, join};
+use crate::{Diagnostic, SpectrumKind, TabulatedSpectrum, MAX_WAVELENGTH_NM, MIN_WAVELENGTH_NM};
+use std::path::{Path, PathBuf};
+
+/// Reflectances at or above this (after scaling) are clamped to 0 with a warning; below it,
+/// a negative reflectance is an error. Spectrophotometers report small negative values for
+/// very dark samples as measurement noise; anything larger is a broken file.
+pub const NEGATIVE_REFLECTANCE_TOLERANCE: f64 = -0.01;
+
+/// A reflectance above this under [`Scale::Auto`] suggests the file holds percent.
+pub const PERCENT_SUSPICION_THRESHOLD: f64 = 1.5;
+
+/// How the values of a file are scaled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Scale {
+    /// Values are fractions (reflectance 0..1); used as they are, no warning.
+    Fraction,
+    /// Values are percent; divided by 100.
+    Percent,
+    /// Values are used as they are, never divided; a warning (suggesting `--percent`) when a
+    /// reflectance exceeds [`PERCENT_SUSPICION_THRESHOLD`].
+    #[default]
+    Auto,
+}
+
+/// The file formats [`read_path`] understands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Comma-, semicolon-, tab- or whitespace-separated values, wide or long.
+    Csv,
+    /// JSON, schema in `docs/INGEST.md`.
+    Json,
+    /// CGATS.17 (ANSI CGATS.17 / ISO 28178) text as written by spectrophotometers.
+    Cgats,
+}
+
+/// Options for reading spectral files.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IngestOptions {
+    /// What the file's spectra are (decides the negative-value rule and the percent warning).
+    pub kind: SpectrumKind,
+    /// Percent or fraction.
+    pub scale: Scale,
+    /// Treat every warning as an error (no constant extension, no clamping, no guessing).
+    pub strict: bool,
+    /// Force a format instead of sniffing it.
+    pub format: Option<Format>,
+}
+
+impl Default for IngestOptions {
+    /// Reflectances, [`Scale::Auto`], not strict, sniffed format.
+    fn default() -> Self {
+        IngestOptions { kind: SpectrumKind::Reflectance, scale: Scale::Auto, strict: false, format: None }
+    }
+}
+
+impl IngestOptions {
+    /// Default options for spectra of `kind`.
+    pub fn for_kind(kind: SpectrumKind) -> Self {
+        IngestOptions { kind, ..IngestOptions::default() }
+    }
+}
+
+/// Where a spectrum came from: its file and the line and column of its name.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SourceLocation {
+    /// The file.
+    pub file: PathBuf,
+    /// 1-based line of the spectrum's name (header cell, row, or JSON `name`).
+    pub line: usize,
+    /// 1-based column of the name.
+    pub column: usize,
+}
+
+/// The spectra of a file that read without errors, and the warnings found on the way.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ingested {
+    /// The spectra, in file order, values already scaled to fractions where asked.
+    pub spectra: Vec<TabulatedSpectrum>,
+    /// Warnings (clamped noise, suspected percent, ...).
+    pub warnings: Vec<Diagnostic>,
+    /// `locations[i]` is where `spectra[i]` is named in the file.
+    pub locations: Vec<SourceLocation>,
+    /// The format the file was read as.
+    pub format: Format,
+}
+
+/// A file that could not be read: every problem found (errors and warnings), in file order.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{}", join(.diagnostics))]
+pub struct IngestError {
+    /// All diagnostics; at least one is an error.
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl IngestError {
+    /// Only the errors.
+    pub fn errors(&self) -> impl Iterator<Item = &Diagnostic> {
+        self.diagnostics.iter().filter(|d| d.is_error())
+    }
+}
+
+/// Reads the spectra of a file, choosing the format by extension, then content.
+///
+/// ```no_run
+/// use sharp_spectra::ingest::{read_path, IngestOptions};
+/// let got = read_path("measurements.csv".as_ref(), &IngestOptions::default()).unwrap();
+/// for w in &got.warnings { eprintln!("{w}"); }
+/// println!("{} spectra", got.spectra.len());
+/// ```
+pub fn read_path(path: &Path, opts: &IngestOptions) -> Result<Ingested, IngestError> {
+    match std::fs::read(path) {
+        Ok(bytes) => read_bytes(&bytes, path, opts),
+        Err(e) => Err(IngestError {
+            diagnostics: vec![Diagnostic::error(format!("cannot read file: {e}")).in_file(path)],
+        }),
+    }
+}
+
+/// Reads spectra from the bytes of a file; `path` names the file in diagnostics and its
+/// extension helps choose the format. Never panics, whatever the bytes.
+pub fn read_bytes(bytes: &[u8], path: &Path, opts: &IngestOptions) -> Result<Ingested, IngestError> {
+    let mut diags = Vec::new();
+    let text = decode(bytes, &mut diags);
+    let format = opts.format.unwrap_or_else(|| sniff_format(path, &text));
+    let parsed = if text.trim().is_empty() {
+        diags.push(Diagnostic::error("file is empty: no spectra").at(1, 1));
+        Vec::new()
+    } else {
+        let parsed = match format {
+            Format::Csv => csv::parse(&text, path, &mut diags),
+            Format::Json => json::parse(&text, opts.kind, &mut diags),
+            Format::Cgats => cgats::parse(&text, &mut diags),
+        };
+        if parsed.is_empty() && !diags.iter().any(|d| d.is_error()) {
+            diags.push(Diagnostic::error("no spectra found in the file").at(1, 1));
+        }
+        parsed
+    };
+    let spectra = validate(parsed, opts, &mut diags);
+    let mut diags: Vec<Diagnostic> = dedup(diags).into_iter().map(|d| d.in_file(path)).collect();
+    if opts.strict {
+        diags = diags.into_iter().map(Diagnostic::into_error).collect();
+    }
+    if diags.iter().any(|d| d.is_error()) {
+        return Err(IngestError { diagnostics: diags });
+    }
+    let locations = spectra
+        .iter()
+        .map(|(_, at)| SourceLocation { file: path.to_path_buf(), line: at.line, column: at.col })
+        .collect();
+    Ok(Ingested { spectra: spectra.into_iter().map(|(s, _)| s).collect(), warnings: diags, locations, format })
+}
+
+/// The format of a file: by extension, then by content.
+pub fn sniff_format(path: &Path, text: &str) -> Format {
+    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    match ext.as_str() {
+        "csv" | "tsv" => return Format::Csv,
+        "json" => return Format::Json,
+        "cgats" | "cgt" | "ti1" | "ti2" | "ti3" | "it8" => return Format::Cgats,
+        _ => {}
+    }
+    let trimmed = text.trim_start();
+    if trimmed.starts_with('{') || trimmed.starts_with('[') {
+        return Format::Json;
+    }
+    let first = trimmed.lines().next().unwrap_or("").trim().to_ascii_uppercase();
+    if first.starts_with("CGATS") || first.starts_with("CTI") || first.starts_with("IT8")
+        || text.lines().any(|l| l.trim() == "BEGIN_DATA_FORMAT")
+    {
+        return Format::Cgats;
+    }
+    Format::Csv
+}
+
+/// Bytes to text: UTF-8 (BOM removed), UTF-16 with a BOM, or else Latin-1 with a warning.
+fn decode(bytes: &[u8], diags: &mut Vec<Diagnostic>) -> String {
+    if let Some(rest) = bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]) {
+        return decode_utf8_or_latin1(rest, diags);
+    }
+    let utf16 = |rest: &[u8], le: bool| {
+        let units: Vec<u16> = rest
+            .chunks(2)
+            .map(|c| {
+                let (a, b) = (c[0], *c.get(1).unwrap_or(&0));
+                if le { u16::from_le_bytes([a, b]) } else { u16::from_be_bytes([a, b]) }
+            })
+            .collect();
+        String::from_utf16_lossy(&units)
+    };
+    if let Some(rest) = bytes.strip_prefix(&[0xFF, 0xFE]) {
+        return utf16(rest, true);
+    }
+    if let Some(rest) = bytes.strip_prefix(&[0xFE, 0xFF]) {
+        return utf16(rest, false);
+    }
+    decode_utf8_or_latin1(bytes, diags)
+}
+
+fn decode_utf8_or_latin1(bytes: &[u8], diags: &mut Vec<Diagnostic>) -> String {
+    match std::str::from_utf8(bytes) {
+        Ok(s) => s.to_string(),
+        Err(e) => {
+            // Instruments on Windows write Latin-1 / Windows-1252 (a degree sign, an accented
+            // name); reading those bytes as Latin-1 keeps every number intact.
+            let line = 1 + bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count();
+            diags.push(
+                Diagnostic::warning("file is not valid UTF-8; read as Latin-1 (names may show wrong accents)")
+                    .at_line(line),
+            );
+            bytes.iter().map(|&b| b as char).collect()
+        }
+    }
+}
+
+/// A 1-based line and column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub(crate) struct Pos {
+    pub line: usize,
+    pub col: usize,
+}
+
+impl Pos {
+    pub(crate) fn new(line: usize, col: usize) -> Self {
+        Pos { line, col }
+    }
+}
+
+/// One value of a raw spectrum with the places its wavelength and value were read from.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RawSample {
+    pub nm: f64,
+    pub nm_at: Pos,
+    pub value: f64,
+    pub value_at: Pos,
+}
+
+/// A spectrum as a parser found it, before the shared checks.
+#[derive(Clone, Debug)]
+pub(crate) struct RawSpectrum {
+    pub name: String,
+    pub name_at: Pos,
+    pub samples: Vec<RawSample>,
+}
+
+/// Why a cell is not a usable number.
+#[derive(Debug, PartialEq)]
+pub(crate) enum NumberError {
+    Empty,
+    NotNumber,
+    NotFinite,
+}
+
+/// Parses a decimal number. `NaN`, `inf` and overflowing values are [`NumberError::NotFinite`]
+/// (Rust's parser would accept them). With `decimal_comma`, a single `,` is a decimal point
+/// (semicolon-separated files from European locales write `0,25`).
+pub(crate) fn parse_number(text: &str, decimal_comma: bool) -> Result<f64, NumberError> {
+    let t = text.trim();
+    if t.is_empty() {
+        return Err(NumberError::Empty);
+    }
+    let lower = t.to_ascii_lowercase();
+    let unsigned = lower.trim_start_matches(['+', '-']);
+    if matches!(unsigned, "nan" | "inf" | "infinity" | "1.#inf" | "1.#qnan" | "1.#ind") {
+        return Err(NumberError::NotFinite);
+    }
+    // Only plain decimal notation: digits, one point, optional exponent. This rejects
+    // things Rust's parser would take ("infinity" is handled above) and things it would not
+    // explain well.
+    let replaced;
+    let t = if decimal_comma && t.matches(',').count() == 1 && !t.contains('.') {
+        replaced = t.replace(',', ".");
+        replaced.as_str()
+    } else {
+        t
+    };
+    if !t.chars().all(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E')) {
+        return Err(NumberError::NotNumber);
+    }
+    match t.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(NumberError::NotFinite),
+        Err(_) => Err(NumberError::NotNumber),
+    }
+}
+
+/// A diagnostic for a cell that is not a usable number; `what` says which cell it is.
+pub(crate) fn number_diagnostic(err: NumberError, text: &str, what: &str, at: Pos) -> Diagnostic {
+    let shown: String = text.trim().chars().take(40).collect();
+    let msg = match err {
+        NumberError::Empty => format!("empty cell ({what})"),
+        NumberError::NotNumber => format!("non-numeric cell '{shown}' ({what})"),
+        NumberError::NotFinite => format!("value '{shown}' is not finite ({what}); NaN and infinity are not allowed"),
+    };
+    Diagnostic::error(msg).at(at.line, at.col)
+}
+
+/// Parses a wavelength given as a header or field name: `380`, `380nm`, `380 nm`, `nm380`,
+/// `SPECTRAL_NM380`, `SPECTRAL_NM_380`, `SPECTRAL_380`, `R380`.
+pub(crate) fn parse_wavelength_label(label: &str) -> Option<f64> {
+    let upper = label.trim().to_ascii_uppercase();
+    let mut s = upper.as_str();
+    for prefix in ["SPECTRAL_NM_", "SPECTRAL_NM", "SPECTRAL_", "NM_", "NM", "R_", "R"] {
+        if let Some(rest) = s.strip_prefix(prefix) {
+            s = rest;
+            break;
+        }
+    }
+    let s = s.strip_suffix("NM").unwrap_or(s).trim();
+    match parse_number(s, false) {
+        Ok(v) => Some(v),
+        Err(_) => None,
+    }
+}
+
+/// The checks every format shares. Returns the spectra that passed, with the location of
+/// their names; pushes every problem to `diags`.
+fn validate(raw: Vec<RawSpectrum>, opts: &IngestOptions, diags: &mut Vec<Diagnostic>) -> Vec<(TabulatedSpectrum, Pos)> {
+    let mut out = Vec::new();
+    let mut seen: std::collections::HashMap<String, Pos> = std::collections::HashMap::new();
+    let factor = if opts.scale == Scale::Percent { 0.01 } else { 1.0 };
+    // Largest reflectance in the file, for one percent warning per file rather than one
+    // per spectrum.
+    let mut file_max: Option<(f64, Pos, String)> = None;
+    let mut percent_but_small = true;
+    let mut any_value = false;
+    for spec in raw {
+        let mut ok = true;
+        let name_at = spec.name_at;
+        if spec.name.trim().is_empty() {
+            diags.push(Diagnostic::error("empty spectrum name").at(name_at.line, name_at.col));
+            ok = false;
+        } else if let Some(first) = seen.get(&spec.name) {
+            diags.push(
+                Diagnostic::error(format!(
+                    "duplicate spectrum name '{}' (first at line {}, column {})",
+                    spec.name, first.line, first.col
+                ))
+                .at(name_at.line, name_at.col),
+            );
+            ok = false;
+        } else {
+            seen.insert(spec.name.clone(), name_at);
+        }
+        if spec.samples.len() < 2 {
+            diags.push(
+                Diagnostic::error(format!(
+                    "spectrum '{}' has {} usable sample(s); at least 2 are needed",
+                    spec.name,
+                    spec.samples.len()
+                ))
+                .at(name_at.line, name_at.col),
+            );
+            ok = false;
+        }
+        let mut wavelengths = Vec::with_capacity(spec.samples.len());
+        let mut values = Vec::with_capacity(spec.samples.len());
+        let mut clamped = 0usize;
+        let mut first_clamped: Option<(f64, Pos)> = None;
+        let mut prev: Option<(f64, Pos)> = None;
+        for s in &spec.samples {
+            let at = s.nm_at;
+            if !(MIN_WAVELENGTH_NM..=MAX_WAVELENGTH_NM).contains(&s.nm) {
+                diags.push(
+                    Diagnostic::error(format!(
+                        "wavelength {} nm is outside {MIN_WAVELENGTH_NM}-{MAX_WAVELENGTH_NM} nm (are the wavelengths in nm?)",
+                        s.nm
+                    ))
+                    .at(at.line, at.col),
+                );
+                ok = false;
+            }
+            if let Some((p, p_at)) = prev {
+                if s.nm == p {
+                    diags.push(
+                        Diagnostic::error(format!(
+                            "duplicate wavelength {} nm (also at line {}, column {})",
+                            s.nm, p_at.line, p_at.col
+                        ))
+                        .at(at.line, at.col),
+                    );
+                    ok = false;
+                } else if s.nm < p {
+                    diags.push(
+                        Diagnostic::error(format!(
+                            "wavelengths are not increasing: {} nm comes after {} nm (line {}, column {})",
+                            s.nm, p, p_at.line, p_at.col
+                        ))
+                        .at(at.line, at.col),
+                    );
+                    ok = false;
+                }
+            }
+            prev = Some((s.nm, at));
+            let mut v = s.value * factor;
+            let vat = s.value_at;
+            any_value = true;
+            if s.value > 1.0 {
+                percent_but_small = false;
+            }
+            if v < 0.0 {
+                match opts.kind {
+                    SpectrumKind::Illuminant => {
+                        diags.push(
+                            Diagnostic::error(format!(
+                                "negative value {} in illuminant '{}' at {} nm: a light's power is never negative",
+                                s.value, spec.name, s.nm
+                            ))
+                            .at(vat.line, vat.col),
+                        );
+                        ok = false;
+                    }
+                    SpectrumKind::Reflectance if v >= NEGATIVE_REFLECTANCE_TOLERANCE => {
+                        clamped += 1;
+                        if first_clamped.is_none() {
+                            first_clamped = Some((s.value, vat));
+                        }
+                        v = 0.0;
+                    }
+                    SpectrumKind::Reflectance => {
+                        diags.push(
+                            Diagnostic::error(format!(
+                                "negative reflectance {} in '{}' at {} nm (below the noise tolerance {})",
+                                s.value, spec.name, s.nm, NEGATIVE_REFLECTANCE_TOLERANCE
+                            ))
+                            .at(vat.line, vat.col),
+                        );
+                        ok = false;
+                    }
+                }
+            }
+            if opts.kind == SpectrumKind::Reflectance && file_max.as_ref().is_none_or(|m| v > m.0) {
+                file_max = Some((v, vat, spec.name.clone()));
+            }
+            wavelengths.push(s.nm);
+            values.push(v);
+        }
+        if let Some((v, at)) = first_clamped {
+            diags.push(
+                Diagnostic::warning(format!(
+                    "{clamped} small negative reflectance(s) in '{}' (first: {v}) clamped to 0 as measurement noise",
+                    spec.name
+                ))
+                .at(at.line, at.col),
+            );
+        }
+        if ok {
+            out.push((TabulatedSpectrum { name: spec.name, wavelengths_nm: wavelengths, values }, name_at));
+        }
+    }
+    if opts.kind == SpectrumKind::Reflectance {
+        if let (Scale::Auto, Some((v, at, name))) = (opts.scale, &file_max) {
+            if *v > PERCENT_SUSPICION_THRESHOLD {
+                diags.push(
+                    Diagnostic::warning(format!(
+                        "reflectance {v} in '{name}' exceeds {PERCENT_SUSPICION_THRESHOLD}: values were kept as fractions; \
+                         if the file holds percent, pass --percent (or --fraction to silence this)"
+                    ))
+                    .at(at.line, at.col),
+                );
+            }
+        }
+        if opts.scale == Scale::Percent && any_value && percent_but_small {
+            diags.push(
+                Diagnostic::warning(
+                    "--percent given but no value exceeds 1, so every reflectance is at most 0.01 after dividing by 100; are the values fractions?",
+                )
+                .at_line(1),
+            );
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_reject_nan_inf_and_words() {
+        assert_eq!(parse_number(" 0.25 ", false), Ok(0.25));
+        assert_eq!(parse_number("1e-3", false), Ok(1e-3));
+        assert_eq!(parse_number("NaN", false), Err(NumberError::NotFinite));
+        assert_eq!(parse_number("-inf", false), Err(NumberError::NotFinite));
+        assert_eq!(parse_number("1e400", false), Err(NumberError::NotFinite));
+        assert_eq!(parse_number("abc", false), Err(NumberError::NotNumber));
+        assert_eq!(parse_number("", false), Err(NumberError::Empty));
+        assert_eq!(parse_number("0,25", false), Err(NumberError::NotNumber));
+        assert_eq!(parse_number("0,25", true), Ok(0.25));
+    }
+
+    #[test]
+    fn wavelength_labels() {
+        for l in ["380", "380nm", "380 nm", "nm380", "SPECTRAL_NM380", "SPECTRAL_NM_380", "SPECTRAL_380", "R380"] {
+            assert_eq!(parse_wavelength_label(l), Some(380.0), "{l}");
+        }
+        assert_eq!(parse_wavelength_label("SAMPLE_ID"), None);
+    }
+
+    #[test]
+    fn sniffing() {
+        assert_eq!(sniff_format(Path::new("a.txt"), " {\"spectra\": []}"), Format::Json);
+        assert_eq!(sniff_format(Path::new("a.txt"), "CGATS.17\n"), Format::Cgats);
+        assert_eq!(sniff_format(Path::new("a"), "X\nBEGIN_DATA_FORMAT\n"), Format::Cgats);
+        assert_eq!(sniff_format(Path::new("a.txt"), "nm,a\n400,1\n"), Format::Csv);
+        assert_eq!(sniff_format(Path::new("a.json"), "nm,a"), Format::Json);
+    }
+}
