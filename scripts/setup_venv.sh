@@ -31,7 +31,11 @@ fi
 
 if [ ! -x "$venv/bin/python" ]; then
     log "creating virtual environment $venv with $("$python" --version 2>&1)"
-    "$python" -m venv "$venv"
+    if ! "$python" -m venv "$venv"; then
+        rm -rf "$venv"   # a venv without pip would make every later run fail
+        log "error: '$python -m venv' failed (on Debian/Ubuntu: apt-get install python3-venv)"
+        exit 1
+    fi
 fi
 
 if [ -f "$stamp" ] && cmp -s "$stamp" "$requirements" \

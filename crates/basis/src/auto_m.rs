@@ -94,9 +94,23 @@ pub fn auto_m(
     let mut tried: Vec<(usize, f64)> = Vec::new();
     let mut best: Option<(FitOutcome, Vec<LightErrors>, f64)> = None;
     let mut rank_stop: Option<usize> = None;
+    let mut refused: Vec<String> = Vec::new();
     let mut m = auto.m_min;
     while m <= auto.m_max {
-        let outcome = fit_basis(lights, materials, m, fit).map_err(|source| AutoMError::Fit { m, source })?;
+        let outcome = match fit_basis(lights, materials, m, fit) {
+            Ok(o) => o,
+            Err(FitError::MAboveRank { rank, .. }) => {
+                rank_stop = Some(rank);
+                break;
+            }
+            // A T that cannot be kept well-conditioned at this m is no answer; a larger m may be.
+            Err(e @ FitError::IllConditioned { .. }) => {
+                refused.push(format!("m = {m} refused ({e})"));
+                m += 1;
+                continue;
+            }
+            Err(source) => return Err(AutoMError::Fit { m, source }),
+        };
         let rank = outcome.rank;
         let errors = evaluate(&outcome.basis, lights, materials, observer, eval)
             .map_err(|source| AutoMError::Eval { m, source })?;
@@ -111,8 +125,11 @@ pub fn auto_m(
             let (outcome, errors, worst) = best.expect("just set");
             let reason = format!(
                 "m = {m} is the smallest m in {}..={} whose {bounces} p99 under every light \
-                 (worst {worst:.3} dE00) meets the target {:.3}",
-                auto.m_min, auto.m_max, auto.target_de
+                 (worst {worst:.3} dE00) meets the target {:.3}{}",
+                auto.m_min,
+                auto.m_max,
+                auto.target_de,
+                refused_note(&refused)
             );
             return Ok(AutoMResult {
                 outcome,
@@ -126,7 +143,14 @@ pub fn auto_m(
         }
         m += 1;
     }
-    let (outcome, errors, worst) = best.ok_or_else(|| AutoMError::Invalid("no m was tried".into()))?;
+    let Some((outcome, errors, worst)) = best else {
+        return Err(AutoMError::Invalid(format!(
+            "no m in {}..={} gave a usable fit{}",
+            auto.m_min,
+            auto.m_max,
+            refused_note(&refused)
+        )));
+    };
     let chosen = outcome.basis.m();
     let limit = match rank_stop {
         Some(rank) => format!("stopped at m = {rank}, the rank of the colour signals (a larger m has nothing left to describe)"),
@@ -134,13 +158,18 @@ pub fn auto_m(
     };
     let reason = format!(
         "target {:.3} dE00 not met: {limit}; the best is m = {chosen} with worst {bounces} p99 \
-         {worst:.3} dE00, {:.3} over the target",
+         {worst:.3} dE00, {:.3} over the target{}",
         auto.target_de,
-        worst - auto.target_de
+        worst - auto.target_de,
+        refused_note(&refused)
     );
     Ok(AutoMResult {
         outcome,
         errors,
         report: AutoMReport { target_de: auto.target_de, tried, target_met: false, reason },
     })
+}
+
+fn refused_note(refused: &[String]) -> String {
+    if refused.is_empty() { String::new() } else { format!(" ({})", refused.join("; ")) }
 }

@@ -144,7 +144,12 @@ fn table(s: &mut String, kind: &str, plural: &str, entries: &[NamedCoefficients]
             })
             .collect::<Result<Vec<_>, CodegenError>>()?;
         let sep = if i + 1 < n { "," } else { "" };
-        let _ = writeln!(s, "    SharpCoefficients({}){sep}", vecs.join(", "));
+        if vecs.len() == 1 {
+            let _ = writeln!(s, "    SharpCoefficients({}){sep}", vecs[0]);
+        } else {
+            // One vec4 per line keeps lines short enough to read and diff.
+            let _ = writeln!(s, "    SharpCoefficients(\n        {}\n    ){sep}", vecs.join(",\n        "));
+        }
     }
     let _ = writeln!(s, ");");
     Ok(())

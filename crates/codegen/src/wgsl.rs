@@ -130,7 +130,12 @@ fn table(
             })
             .collect::<Result<Vec<_>, CodegenError>>()?;
         debug_assert_eq!(vecs.len(), k);
-        let _ = writeln!(s, "    SharpCoefficients({}),", vecs.join(", "));
+        if vecs.len() == 1 {
+            let _ = writeln!(s, "    SharpCoefficients({}),", vecs[0]);
+        } else {
+            // One vec4 per line keeps lines short enough to read and diff.
+            let _ = writeln!(s, "    SharpCoefficients(\n        {},\n    ),", vecs.join(",\n        "));
+        }
     }
     let _ = writeln!(s, ");");
     Ok(())

@@ -19,6 +19,7 @@
 pub mod adaptation;
 pub mod delta_e;
 pub mod lab;
+pub mod observer;
 pub mod rgb_space;
 pub mod transfer;
 pub mod xyz;
@@ -26,6 +27,7 @@ pub mod xyz;
 pub use adaptation::{adapt, cat_matrix, Cat};
 pub use delta_e::{delta_e_2000, delta_e_2000_parametric, delta_e_76};
 pub use lab::{lab_to_xyz, xyz_to_lab, Lab};
+pub use observer::{Observer, UnknownObserver, OBSERVER_NAMES};
 pub use rgb_space::RgbSpace;
 pub use transfer::{srgb_decode, srgb_encode};
 pub use xyz::{xy_to_xyz, xyy_to_xyz, xyz_to_xy, xyz_to_xyy, Xyy, Xyz, BLACK_CHROMATICITY};

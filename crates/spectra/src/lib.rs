@@ -8,6 +8,7 @@
 pub mod diagnostic;
 pub mod grid;
 pub mod ingest;
+pub mod resample;
 pub mod spectrum;
 
 pub use diagnostic::{Diagnostic, Severity};

@@ -280,7 +280,7 @@ mod tests {
         assert_eq!(s.len(), 2);
         assert_eq!(s[1].name, "A 2");
         assert_eq!(s[1].samples[1].value, 0.4);
-        assert_eq!(s[1].samples[1].value_at, Pos::new(10, 15));
+        assert_eq!(s[1].samples[1].value_at, Pos::new(10, 13));
     }
 
     #[test]

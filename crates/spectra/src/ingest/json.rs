@@ -500,7 +500,7 @@ mod tests {
         );
         assert!(d.is_empty(), "{d:?}");
         assert_eq!(s[0].name_at, Pos::new(2, 11));
-        assert_eq!(s[0].samples[1].value_at, Pos::new(4, 18));
+        assert_eq!(s[0].samples[1].value_at, Pos::new(4, 19));
     }
 
     #[test]

@@ -1,0 +1,455 @@
+//! The one entry point: lights and materials in, a sharp basis and how good it is out.
+//!
+//! Steps: validate the inputs; weight the lights (equal luminance by default); form the
+//! colour signals (one bounce, plus second bounces when asked) and take Q from their
+//! uncentred PCA; build the sharpening objective (reduced by default, exact); minimise it
+//! from several starts (closed form, Drew-Finlayson, band boxes, seeded random bands) with
+//! L-BFGS under a conditioning penalty; order T's columns by wavelength; report.
+
+use crate::pca::{pca_basis, signal_rank};
+use crate::sharpen::closed_form::{closed_form_one_light, mean_k_start};
+use crate::sharpen::direct::direct_objective;
+use crate::sharpen::drew_finlayson::{default_intervals, df_directions};
+use crate::sharpen::objective::{Evaluation, Objective};
+use crate::sharpen::reduced::reduced_objective;
+use crate::sharpen::refine::{refine, RefineOptions};
+use crate::sharpen::starts::{box_directions, equal_bands, random_directions, scale_columns};
+use crate::sharpen::FitData;
+use crate::signals::{light_scales, pair_factors, pca_signals, sample_pairs, LightWeighting, SecondBouncePairs};
+use crate::SharpBasis;
+use nalgebra::DMatrix;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use sharp_spectra::SpectrumSet;
+use std::fmt;
+use std::str::FromStr;
+
+/// Which sharpening solver produces T.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Solver {
+    /// L-BFGS on the residual of every light x material pair (verification, small sets).
+    Direct,
+    /// L-BFGS on the exactly equivalent compressed residual (the default; fast).
+    #[default]
+    Reduced,
+    /// The closed-form one-light solution (eigendecomposition of the least-squares K); with
+    /// several lights, the best of the per-light closed forms. No nonlinear solve.
+    #[serde(rename = "closed")]
+    ClosedForm,
+    /// Drew-Finlayson interval sharpening with least-squares column scaling (baseline).
+    DrewFinlayson,
+}
+
+impl Solver {
+    /// The name used on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Solver::Direct => "direct",
+            Solver::Reduced => "reduced",
+            Solver::ClosedForm => "closed",
+            Solver::DrewFinlayson => "drew-finlayson",
+        }
+    }
+}
+
+impl fmt::Display for Solver {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Solver {
+    type Err = FitError;
+    fn from_str(s: &str) -> Result<Self, FitError> {
+        match s.to_ascii_lowercase().as_str() {
+            "direct" => Ok(Solver::Direct),
+            "reduced" => Ok(Solver::Reduced),
+            "closed" | "closed-form" => Ok(Solver::ClosedForm),
+            "drew-finlayson" | "df" => Ok(Solver::DrewFinlayson),
+            _ => Err(FitError::InvalidOption(format!(
+                "unknown solver '{s}' (expected direct, reduced, closed or drew-finlayson)"
+            ))),
+        }
+    }
+}
+
+/// Options of [`fit_basis`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FitOptions {
+    /// The solver.
+    pub solver: Solver,
+    /// 1: one-bounce signals only; 2: second bounces in the PCA and the objective.
+    pub bounces: u8,
+    /// Weight of the relative second-bounce cost against the relative one-bounce cost (and
+    /// of the second-bounce share of the PCA signals).
+    pub two_bounce_weight: f64,
+    /// cond(T) bound: the objective is penalised above it, and a fit that still exceeds it
+    /// by more than 5 % is refused.
+    pub max_cond: f64,
+    /// How lights are scaled before fitting.
+    pub light_weighting: LightWeighting,
+    /// Number of seeded second-bounce material pairs; 0 = every ordered pair, exactly
+    /// (through the factor of the material matrix; also the cheapest).
+    pub second_bounce_pairs: usize,
+    /// Seed of every random choice (pair sample, random starts).
+    pub seed: u64,
+    /// Seeded random starts in addition to the closed-form, Drew-Finlayson and box starts.
+    pub random_starts: usize,
+    /// Drew-Finlayson intervals in nm (one per basis vector); `None`: m equal partitions.
+    pub df_intervals: Option<Vec<(f64, f64)>>,
+    /// L-BFGS iteration cap per start.
+    pub max_iters: u64,
+}
+
+impl Default for FitOptions {
+    /// Two-bounce-aware reduced fit, all second-bounce pairs, equal-luminance lights,
+    /// cond(T) <= 100, 4 random starts. The second-bounce weight 0.25 is the measured
+    /// compromise (see `docs` / the solver report): large enough to keep second bounces
+    /// accurate, small enough not to cost one-bounce accuracy under spiky lights.
+    fn default() -> Self {
+        FitOptions {
+            solver: Solver::Reduced,
+            bounces: 2,
+            two_bounce_weight: 0.25,
+            max_cond: 100.0,
+            light_weighting: LightWeighting::EqualLuminance,
+            second_bounce_pairs: 0,
+            seed: 1,
+            random_starts: 4,
+            df_intervals: None,
+            max_iters: 400,
+        }
+    }
+}
+
+/// What [`fit_basis`] returns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitOutcome {
+    /// The fitted basis (Q, T, Q T and its pseudoinverse).
+    pub basis: SharpBasis,
+    /// 2-norm condition number of T.
+    pub cond_t: f64,
+    /// Final objective (relative one-bounce + weight x relative two-bounce + penalty).
+    pub cost: f64,
+    /// Relative one-bounce residual energy `sum ||r||^2 / sum ||Q^T (E o S)||^2`.
+    pub cost_one_bounce: f64,
+    /// Relative second-bounce residual energy (0 for one-bounce fits).
+    pub cost_two_bounce: f64,
+    /// The solver used.
+    pub solver: Solver,
+    /// Number of starts refined (1 for closed form and Drew-Finlayson).
+    pub starts_tried: usize,
+    /// All singular values of the (weighted) colour signals, largest first.
+    pub singular_values: Vec<f64>,
+    /// Numerical rank of the signals ([`signal_rank`]).
+    pub rank: usize,
+    /// Remarks: which start won, penalties, fallbacks.
+    pub notes: Vec<String>,
+}
+
+/// Why a fit failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FitError {
+    /// An input set has no spectra.
+    #[error("no {0} to fit")]
+    Empty(&'static str),
+    /// Lights and materials are on different grids.
+    #[error("lights are on grid {lights} but materials on {materials}: resample both onto one grid")]
+    GridMismatch {
+        /// Grid of the lights.
+        lights: String,
+        /// Grid of the materials.
+        materials: String,
+    },
+    /// A spectrum has a NaN or infinite value.
+    #[error("{kind} '{name}' has a non-finite value at {wavelength_nm} nm")]
+    NonFinite {
+        /// `light` or `material`.
+        kind: &'static str,
+        /// Spectrum name.
+        name: String,
+        /// Where.
+        wavelength_nm: f64,
+    },
+    /// A light has a negative value.
+    #[error("light '{name}' is negative ({value}) at {wavelength_nm} nm")]
+    NegativeLight {
+        /// Light name.
+        name: String,
+        /// Where.
+        wavelength_nm: f64,
+        /// The value.
+        value: f64,
+    },
+    /// A light has no luminance, so it cannot be weighted.
+    #[error("light '{name}' has zero luminance: it cannot be scaled to equal luminance")]
+    DarkLight {
+        /// Light name.
+        name: String,
+    },
+    /// A signal matrix entry is not finite.
+    #[error("colour signal {column} has a non-finite value at sample {row}")]
+    NonFiniteSignal {
+        /// Grid sample.
+        row: usize,
+        /// Signal index.
+        column: usize,
+    },
+    /// m outside 1..=n.
+    #[error("m = {m} is not possible on a grid of {n} samples (need 1 <= m <= {n})")]
+    InvalidM {
+        /// Requested m.
+        m: usize,
+        /// Grid samples.
+        n: usize,
+    },
+    /// m above the numerical rank of the signals.
+    #[error("m = {m} exceeds the numerical rank {rank} of the colour signals: use m <= {rank} or more varied lights/materials")]
+    MAboveRank {
+        /// Requested m.
+        m: usize,
+        /// Rank of the signals.
+        rank: usize,
+    },
+    /// An option is out of range.
+    #[error("invalid fit option: {0}")]
+    InvalidOption(String),
+    /// No start gave a T within the conditioning bound.
+    #[error("the best sharpening transform has cond(T) = {cond:.3e}, above the bound {max_cond} even with the conditioning penalty; raise max_cond, lower m, or add second bounces")]
+    IllConditioned {
+        /// Best cond(T) reached.
+        cond: f64,
+        /// The bound.
+        max_cond: f64,
+    },
+    /// A numerical step failed (should not happen on valid data).
+    #[error("numerical failure: {0}")]
+    Numerical(&'static str),
+}
+
+/// Largest q^2 the direct solver enumerates when asked for all second-bounce pairs.
+pub const DIRECT_MAX_PAIRS: usize = 250_000;
+
+/// Fit a sharp basis of `m` vectors to `lights` x `materials` (both on the same grid).
+pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: &FitOptions) -> Result<FitOutcome, FitError> {
+    validate(lights, materials, opts)?;
+    let grid = lights.grid;
+    let n = grid.len();
+    if m == 0 || m > n {
+        return Err(FitError::InvalidM { m, n });
+    }
+    let p = lights.len();
+    let qn = materials.len();
+    let names: Vec<String> = lights.spectra.iter().map(|s| s.name.clone()).collect();
+    let mut e = DMatrix::from_fn(n, p, |r, c| lights.spectra[c].values[r]);
+    let s = DMatrix::from_fn(n, qn, |r, c| materials.spectra[c].values[r]);
+    let y_bar = luminance_weights(&grid);
+    let scales = light_scales(&e, &names, opts.light_weighting, &y_bar)?;
+    for (c, k) in scales.iter().enumerate() {
+        e.column_mut(c).scale_mut(*k);
+    }
+    let mut notes = Vec::new();
+
+    let pairs = (opts.bounces == 2).then(|| {
+        if opts.second_bounce_pairs == 0 {
+            SecondBouncePairs::All
+        } else {
+            SecondBouncePairs::Sampled(sample_pairs(qn, opts.second_bounce_pairs, opts.seed))
+        }
+    });
+    let signals = pca_signals(&e, &s, pairs.as_ref(), opts.two_bounce_weight);
+    let (q, singular_values) = pca_basis(&signals, m)?;
+    let rank = signal_rank(&singular_values);
+
+    let factors = match (&pairs, opts.solver) {
+        (None, _) => None,
+        (Some(SecondBouncePairs::All), Solver::Direct) => {
+            if qn.saturating_mul(qn) > DIRECT_MAX_PAIRS {
+                return Err(FitError::InvalidOption(format!(
+                    "the direct solver would enumerate {qn}^2 second-bounce pairs (limit {DIRECT_MAX_PAIRS}): set second_bounce_pairs or use the reduced solver, which handles all pairs exactly"
+                )));
+            }
+            Some(pair_factors(&s, &SecondBouncePairs::Sampled(sample_pairs(qn, usize::MAX, 0))))
+        }
+        (Some(pp), _) => Some(pair_factors(&s, pp)),
+    };
+    let data = FitData { q: &q, lights: &e, materials: &s, pairs: factors, two_bounce_weight: opts.two_bounce_weight, max_cond: opts.max_cond };
+    let objective = match opts.solver {
+        Solver::Direct => direct_objective(&data),
+        _ => reduced_objective(&data),
+    };
+
+    let intervals = opts.df_intervals.clone().unwrap_or_else(|| default_intervals(&grid, m));
+    let df_start = df_directions(&q, &grid, &intervals).map(|v| scale_columns(&objective, &v));
+
+    let (t, eval, starts_tried) = match opts.solver {
+        Solver::DrewFinlayson => {
+            let t = df_start?.ok_or(FitError::Numerical("Drew-Finlayson directions are singular"))?;
+            let (eval, _) = objective.evaluate(&t, false).ok_or(FitError::Numerical("Drew-Finlayson T is singular"))?;
+            (t, eval, 1)
+        }
+        Solver::ClosedForm => {
+            let mut best: Option<(DMatrix<f64>, Evaluation, usize)> = None;
+            for (i, block) in objective.one.iter().enumerate() {
+                let Some((t, exact)) = closed_form_one_light(&objective, block) else { continue };
+                if !exact {
+                    notes.push(format!("closed form for '{}': complex eigenpair, real parts used (not exact)", names[i]));
+                }
+                if let Some((ev, _)) = objective.evaluate(&t, false) {
+                    if best.as_ref().is_none_or(|b| ev.total < b.1.total) {
+                        best = Some((t, ev, i));
+                    }
+                }
+            }
+            let (t, ev, i) = best.ok_or(FitError::Numerical("no light gave a closed-form solution"))?;
+            if p > 1 {
+                notes.push(format!("closed form of light '{}' (best of {p} per-light solutions on all lights)", names[i]));
+            }
+            (t, ev, p)
+        }
+        Solver::Direct | Solver::Reduced => {
+            let mut starts: Vec<(String, DMatrix<f64>)> = Vec::new();
+            for (i, block) in objective.one.iter().enumerate() {
+                if let Some((t, _)) = closed_form_one_light(&objective, block) {
+                    starts.push((format!("closed form ({})", names[i]), t));
+                }
+            }
+            if p > 1 {
+                if let Some(t) = mean_k_start(&objective) {
+                    starts.push(("mean-K eigenvectors".into(), t));
+                }
+            }
+            if let Ok(Some(t)) = df_start {
+                starts.push(("Drew-Finlayson".into(), t));
+            }
+            if let Some(t) = scale_columns(&objective, &box_directions(&q, &equal_bands(n, m))) {
+                starts.push(("equal bands".into(), t));
+            }
+            for (k, v) in random_directions(&q, opts.random_starts, opts.seed).into_iter().enumerate() {
+                if let Some(t) = scale_columns(&objective, &v) {
+                    starts.push((format!("random bands #{k}"), t));
+                }
+            }
+            if starts.is_empty() {
+                return Err(FitError::Numerical("no usable start for the sharpening solve"));
+            }
+            let ropts = RefineOptions { max_iters: opts.max_iters, ..RefineOptions::default() };
+            let results: Vec<Option<(DMatrix<f64>, Evaluation, u64)>> =
+                starts.par_iter().map(|(_, t0)| refine(&objective, t0, &ropts)).collect();
+            let mut best: Option<(usize, DMatrix<f64>, Evaluation, u64)> = None;
+            for (i, r) in results.into_iter().enumerate() {
+                if let Some((t, ev, it)) = r {
+                    if best.as_ref().is_none_or(|b| ev.total < b.2.total) {
+                        best = Some((i, t, ev, it));
+                    }
+                }
+            }
+            let (i, t, ev, iters) = best.ok_or(FitError::Numerical("every start diverged"))?;
+            notes.push(format!("best of {} starts: {} ({iters} L-BFGS iterations)", starts.len(), starts[i].0));
+            if ev.cond > opts.max_cond * 1.05 {
+                return Err(FitError::IllConditioned { cond: ev.cond, max_cond: opts.max_cond });
+            }
+            (t, ev, starts.len())
+        }
+    };
+    if eval.penalty > 0.0 {
+        notes.push(format!("cond(T) = {:.2} at the bound {}: conditioning penalty {:.3e} active", eval.cond, opts.max_cond, eval.penalty));
+    }
+    if eval.cond > opts.max_cond && matches!(opts.solver, Solver::ClosedForm | Solver::DrewFinlayson) {
+        notes.push(format!("cond(T) = {:.3e} exceeds max_cond = {} ({} is not regularised)", eval.cond, opts.max_cond, opts.solver));
+    }
+    let t = order_columns(&q, &t);
+    let basis = make_basis(grid, q, t).ok_or(FitError::Numerical("T is singular"))?;
+    Ok(FitOutcome {
+        basis,
+        cond_t: eval.cond,
+        cost: eval.total,
+        cost_one_bounce: eval.one_bounce,
+        cost_two_bounce: eval.two_bounce,
+        solver: opts.solver,
+        starts_tried,
+        singular_values,
+        rank,
+        notes,
+    })
+}
+
+/// The objective [`fit_basis`] minimises, for given Q (exposed for tests and benchmarks).
+pub fn objective_for(data: &FitData, solver: Solver) -> Objective {
+    match solver {
+        Solver::Direct => direct_objective(data),
+        _ => reduced_objective(data),
+    }
+}
+
+/// Sort T's columns by the centroid wavelength index of the sharp basis vectors (a
+/// permutation of T's columns permutes the coefficients and leaves the fit unchanged).
+fn order_columns(q: &DMatrix<f64>, t: &DMatrix<f64>) -> DMatrix<f64> {
+    let basis = q * t;
+    let centroid = |k: usize| {
+        let col = basis.column(k);
+        let w: f64 = col.iter().map(|x| x * x).sum();
+        col.iter().enumerate().map(|(i, x)| i as f64 * x * x).sum::<f64>() / w
+    };
+    let mut order: Vec<usize> = (0..t.ncols()).collect();
+    order.sort_by(|&a, &b| centroid(a).total_cmp(&centroid(b)));
+    DMatrix::from_columns(&order.iter().map(|&k| t.column(k)).collect::<Vec<_>>())
+}
+
+fn make_basis(grid: sharp_spectra::Grid, q: DMatrix<f64>, t: DMatrix<f64>) -> Option<SharpBasis> {
+    let tinv = t.clone().try_inverse()?;
+    let basis = &q * &t;
+    let pinv = tinv * q.transpose();
+    Some(SharpBasis { grid, q, t, basis, pinv })
+}
+
+/// CIE 1931 2 degree y-bar sampled on the grid (for equal-luminance weighting).
+fn luminance_weights(grid: &sharp_spectra::Grid) -> Vec<f64> {
+    sharp_colour::Observer::cie1931_2(grid).y_bar
+}
+
+fn validate(lights: &SpectrumSet, materials: &SpectrumSet, opts: &FitOptions) -> Result<(), FitError> {
+    if lights.is_empty() {
+        return Err(FitError::Empty("lights"));
+    }
+    if materials.is_empty() {
+        return Err(FitError::Empty("materials"));
+    }
+    if lights.grid != materials.grid {
+        return Err(FitError::GridMismatch { lights: lights.grid.to_string(), materials: materials.grid.to_string() });
+    }
+    let grid = lights.grid;
+    for (kind, set) in [("light", lights), ("material", materials)] {
+        for s in &set.spectra {
+            if s.values.len() != grid.len() {
+                return Err(FitError::GridMismatch { lights: grid.to_string(), materials: format!("{} samples in '{}'", s.values.len(), s.name) });
+            }
+            if let Some(i) = s.values.iter().position(|v| !v.is_finite()) {
+                return Err(FitError::NonFinite { kind, name: s.name.clone(), wavelength_nm: grid.wavelength(i) });
+            }
+        }
+    }
+    for s in &lights.spectra {
+        if let Some(i) = s.values.iter().position(|&v| v < 0.0) {
+            return Err(FitError::NegativeLight { name: s.name.clone(), wavelength_nm: grid.wavelength(i), value: s.values[i] });
+        }
+        if s.values.iter().all(|&v| v == 0.0) {
+            return Err(FitError::DarkLight { name: s.name.clone() });
+        }
+    }
+    if opts.bounces != 1 && opts.bounces != 2 {
+        return Err(FitError::InvalidOption(format!("bounces must be 1 or 2, not {}", opts.bounces)));
+    }
+    if !(opts.two_bounce_weight >= 0.0 && opts.two_bounce_weight.is_finite()) {
+        return Err(FitError::InvalidOption(format!("two_bounce_weight must be finite and >= 0, not {}", opts.two_bounce_weight)));
+    }
+    if !(opts.max_cond > 1.0) {
+        return Err(FitError::InvalidOption(format!("max_cond must be > 1, not {}", opts.max_cond)));
+    }
+    if opts.max_iters == 0 {
+        return Err(FitError::InvalidOption("max_iters must be at least 1".into()));
+    }
+    Ok(())
+}

@@ -1,0 +1,42 @@
+//! Sharpening: the m x m transform T that makes coefficients multiply.
+//!
+//! - [`objective`]: the cost every solver minimises (or is judged by) and its gradient;
+//! - [`direct`] and [`reduced`]: two constructions of that cost, every pair versus a few
+//!   exactly equivalent virtual materials;
+//! - [`closed_form`]: the exact one-light solution by eigendecomposition;
+//! - [`drew_finlayson`]: interval sharpening, the published baseline;
+//! - [`starts`]: initial T's for the nonlinear solve, and the least-squares column scaling;
+//! - [`refine`]: L-BFGS (argmin) from a start.
+
+pub mod closed_form;
+pub mod direct;
+pub mod drew_finlayson;
+pub mod objective;
+pub mod reduced;
+pub mod refine;
+pub mod starts;
+
+use nalgebra::DMatrix;
+
+/// What a sharpening objective is built from (lights already weighted).
+#[derive(Clone, Debug)]
+pub struct FitData<'a> {
+    /// Orthonormal basis Q, n x m.
+    pub q: &'a DMatrix<f64>,
+    /// Lights as columns, n x p.
+    pub lights: &'a DMatrix<f64>,
+    /// Materials as columns, n x q.
+    pub materials: &'a DMatrix<f64>,
+    /// Second-bounce pair factors (left, right), n x N each; see
+    /// [`crate::signals::pair_factors`].
+    pub pairs: Option<(DMatrix<f64>, DMatrix<f64>)>,
+    /// Weight of the relative second-bounce cost.
+    pub two_bounce_weight: f64,
+    /// cond(T) above which the conditioning penalty acts.
+    pub max_cond: f64,
+}
+
+#[cfg(test)]
+pub(crate) mod test_data;
+#[cfg(test)]
+mod tests;
