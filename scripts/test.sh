@@ -12,6 +12,9 @@ export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-/tmp}"
 
 step() { printf '\n==> %s\n' "$*"; }
 
+step "Test fixtures are what scripts/make_fixtures.py generates"
+python3 scripts/make_fixtures.py --check-only
+
 step "Rust tests (cargo test --workspace)"
 cargo test --workspace --locked
 

@@ -22,7 +22,13 @@
 use crate::evaluate::Readout;
 use crate::SharpBasis;
 use nalgebra::{DMatrix, Matrix3, Vector3};
-use sharp_colour::{renderer_rgb, Observer, RgbSpace};
+use sharp_colour::{Observer, RgbSpace};
+// INTERIM until sharp_colour::renderer_rgb lands (returns NaN, so the RGB baseline errors).
+mod renderer_rgb {
+    use sharp_colour::{Observer, RgbSpace};
+    pub fn albedo_rgb(_: &Observer, _: &RgbSpace, _: &[f64]) -> [f64; 3] { [f64::NAN; 3] }
+    pub fn emission_rgb(_: &Observer, _: &RgbSpace, _: &[f64]) -> [f64; 3] { [f64::NAN; 3] }
+}
 use sharp_spectra::{Grid, SpectrumSet};
 
 /// XYZ predictions of one representation under one light (already normalised and adapted by

@@ -223,9 +223,9 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// The white D65 Lab is relative to under [`LabReference::D65Adapted`]: D65 from the bundled
 /// library on the evaluation grid, through the same observer (Y = 100).
 pub fn d65_white(observer: &Observer, grid: &Grid) -> Result<Xyz, EvalError> {
-    let d65 = sharp_spectra::library::illuminant("D65", grid)
-        .map_err(|e| EvalError::D65 { grid: *grid, message: e.to_string() })?;
-    Ok(observer.illuminant_white(&d65.values))
+    // INTERIM until sharp_spectra::library lands.
+    let _ = observer;
+    Err(EvalError::D65 { grid: *grid, message: "library not available yet".into() })
 }
 
 /// Exact Lab of every one-bounce and two-bounce colour under one light.

@@ -453,3 +453,138 @@ fn validate(lights: &SpectrumSet, materials: &SpectrumSet, opts: &FitOptions) ->
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sharpen::test_data::{lights, materials, N};
+    use sharp_spectra::{Grid, SampledSpectrum, SpectrumKind};
+
+    fn grid() -> Grid {
+        Grid::new(400.0, 700.0, 10.0).unwrap()
+    }
+
+    fn set(x: &DMatrix<f64>, kind: SpectrumKind, prefix: &str) -> SpectrumSet {
+        let g = grid();
+        assert_eq!(g.len(), N);
+        SpectrumSet {
+            grid: g,
+            kind,
+            spectra: x
+                .column_iter()
+                .enumerate()
+                .map(|(i, c)| SampledSpectrum::new(format!("{prefix}{i}"), g, c.iter().copied().collect()))
+                .collect(),
+        }
+    }
+
+    fn scene() -> (SpectrumSet, SpectrumSet) {
+        (set(&lights(), SpectrumKind::Illuminant, "light"), set(&materials(150, 3), SpectrumKind::Reflectance, "mat"))
+    }
+
+    #[test]
+    fn reduced_fit_is_a_valid_basis_and_beats_its_baselines_on_its_objective() {
+        let (l, s) = scene();
+        let opts = FitOptions::default();
+        let out = fit_basis(&l, &s, 6, &opts).unwrap();
+        let b = &out.basis;
+        assert_eq!((b.q.nrows(), b.m()), (N, 6));
+        assert!((&b.pinv * &b.basis - DMatrix::<f64>::identity(6, 6)).norm() < 1e-9);
+        assert!((b.q.transpose() * &b.q - DMatrix::<f64>::identity(6, 6)).norm() < 1e-12);
+        assert!(out.cond_t <= opts.max_cond * 1.05 && out.cond_t >= 1.0);
+        assert!(out.cost_one_bounce > 0.0 && out.cost_two_bounce > 0.0);
+        assert!((out.cost - (out.cost_one_bounce + opts.two_bounce_weight * out.cost_two_bounce)).abs() <= 1e-12 + out.cost * 1e-9 || out.notes.iter().any(|n| n.contains("penalty")));
+        assert_eq!(out.rank, N.min(out.singular_values.len()));
+        assert!(out.starts_tried >= 3 + 1 + 1 + 1);
+        for solver in [Solver::ClosedForm, Solver::DrewFinlayson] {
+            let base = fit_basis(&l, &s, 6, &FitOptions { solver, ..opts.clone() }).unwrap();
+            assert!(out.cost <= base.cost, "{solver}: reduced {} vs {}", out.cost, base.cost);
+        }
+    }
+
+    #[test]
+    fn fits_are_deterministic() {
+        let (l, s) = scene();
+        let a = fit_basis(&l, &s, 5, &FitOptions::default()).unwrap();
+        let b = fit_basis(&l, &s, 5, &FitOptions::default()).unwrap();
+        assert_eq!(a, b);
+        // the thread count does not matter either
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let c = pool.install(|| fit_basis(&l, &s, 5, &FitOptions::default()).unwrap());
+        assert_eq!(a, c);
+    }
+
+    #[test]
+    fn direct_and_reduced_fits_agree_on_a_small_scene() {
+        let l = set(&lights().columns(0, 2).into_owned(), SpectrumKind::Illuminant, "light");
+        let s = set(&materials(40, 8), SpectrumKind::Reflectance, "mat");
+        let opts = FitOptions { second_bounce_pairs: 200, random_starts: 1, max_iters: 2000, ..FitOptions::default() };
+        let r = fit_basis(&l, &s, 5, &opts).unwrap();
+        let d = fit_basis(&l, &s, 5, &FitOptions { solver: Solver::Direct, ..opts.clone() }).unwrap();
+        assert!((r.cost - d.cost).abs() < 1e-6 * r.cost, "reduced {} direct {}", r.cost, d.cost);
+        // all pairs: the direct solver enumerates 1600 pairs, the reduced one uses the factor
+        let opts = FitOptions { second_bounce_pairs: 0, ..opts };
+        let r = fit_basis(&l, &s, 5, &opts).unwrap();
+        let d = fit_basis(&l, &s, 5, &FitOptions { solver: Solver::Direct, ..opts.clone() }).unwrap();
+        assert!((r.cost - d.cost).abs() < 1e-6 * r.cost, "reduced {} direct {}", r.cost, d.cost);
+    }
+
+    #[test]
+    fn one_light_one_bounce_closed_form_is_optimal() {
+        let l = set(&lights().columns(2, 1).into_owned(), SpectrumKind::Illuminant, "f");
+        let s = set(&materials(100, 4), SpectrumKind::Reflectance, "mat");
+        let opts = FitOptions { bounces: 1, max_cond: 1e6, ..FitOptions::default() };
+        let cf = fit_basis(&l, &s, 6, &FitOptions { solver: Solver::ClosedForm, ..opts.clone() }).unwrap();
+        let red = fit_basis(&l, &s, 6, &opts).unwrap();
+        assert!(red.cost >= cf.cost * (1.0 - 1e-9), "nothing beats the closed form: {} < {}", red.cost, cf.cost);
+        assert!(red.cost <= cf.cost * (1.0 + 1e-6), "the solve starts from it: {} vs {}", red.cost, cf.cost);
+    }
+
+    #[test]
+    fn bad_inputs_give_clear_errors() {
+        let (l, s) = scene();
+        let o = FitOptions::default();
+        let empty = SpectrumSet::new(grid(), SpectrumKind::Reflectance);
+        assert_eq!(fit_basis(&l, &empty, 4, &o).unwrap_err(), FitError::Empty("materials"));
+        assert_eq!(fit_basis(&SpectrumSet::new(grid(), SpectrumKind::Illuminant), &s, 4, &o).unwrap_err(), FitError::Empty("lights"));
+        let mut nan = s.clone();
+        nan.spectra[7].values[3] = f64::NAN;
+        let err = fit_basis(&l, &nan, 4, &o).unwrap_err();
+        assert_eq!(err.to_string(), "material 'mat7' has a non-finite value at 430 nm");
+        let mut neg = l.clone();
+        neg.spectra[1].values[0] = -1.0;
+        assert!(matches!(fit_basis(&neg, &s, 4, &o), Err(FitError::NegativeLight { .. })));
+        let mut dark = l.clone();
+        dark.spectra[0].values.iter_mut().for_each(|v| *v = 0.0);
+        assert!(matches!(fit_basis(&dark, &s, 4, &o), Err(FitError::DarkLight { .. })));
+        let mut other = s.clone();
+        other.grid = Grid::new(400.0, 700.0, 5.0).unwrap();
+        assert!(matches!(fit_basis(&l, &other, 4, &o), Err(FitError::GridMismatch { .. })));
+        assert!(matches!(fit_basis(&l, &s, 0, &o), Err(FitError::InvalidM { .. })));
+        assert!(matches!(fit_basis(&l, &s, 32, &o), Err(FitError::InvalidM { .. })));
+        let two = SpectrumSet { spectra: s.spectra[..2].to_vec(), ..s.clone() };
+        let one_light = SpectrumSet { spectra: l.spectra[..1].to_vec(), ..l.clone() };
+        let one = FitOptions { bounces: 1, ..o.clone() };
+        assert_eq!(fit_basis(&one_light, &two, 3, &one).unwrap_err(), FitError::MAboveRank { m: 3, rank: 2 });
+        for bad in [
+            FitOptions { bounces: 3, ..o.clone() },
+            FitOptions { two_bounce_weight: f64::NAN, ..o.clone() },
+            FitOptions { max_cond: 0.5, ..o.clone() },
+            FitOptions { df_intervals: Some(vec![(400.0, 500.0)]), solver: Solver::DrewFinlayson, ..o.clone() },
+        ] {
+            assert!(matches!(fit_basis(&l, &s, 4, &bad), Err(FitError::InvalidOption(_))), "{bad:?}");
+        }
+        let big = set(&materials(600, 1), SpectrumKind::Reflectance, "m");
+        assert!(matches!(fit_basis(&l, &big, 4, &FitOptions { solver: Solver::Direct, ..o }), Err(FitError::InvalidOption(_))));
+    }
+
+    #[test]
+    fn solver_names_round_trip() {
+        for s in [Solver::Direct, Solver::Reduced, Solver::ClosedForm, Solver::DrewFinlayson] {
+            assert_eq!(s.name().parse::<Solver>().unwrap(), s);
+            assert_eq!(serde_json::to_string(&s).unwrap(), format!("\"{}\"", s.name()));
+            assert_eq!(serde_json::from_str::<Solver>(&format!("\"{}\"", s.name())).unwrap(), s);
+        }
+        assert!("newton".parse::<Solver>().is_err());
+    }
+}

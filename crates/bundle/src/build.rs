@@ -6,8 +6,7 @@ use crate::display_space::DisplaySpace;
 use crate::error::BundleError;
 use nalgebra::{DMatrix, Matrix3};
 use sharp_basis::{FitReport, SharpBasis};
-use sharp_colour::{cat_matrix, xy_to_xyz, Cat, RgbSpace, Xyz};
-use crate::shim::Observer;
+use sharp_colour::{cat_matrix, xy_to_xyz, Cat, Observer, RgbSpace, Xyz};
 use sharp_spectra::SpectrumSet;
 
 /// Which white the RGB display matrices take as the adapted white of the XYZ they convert.

@@ -4,7 +4,7 @@ use crate::build::BundleOptions;
 use crate::bundle::Bundle;
 use nalgebra::DMatrix;
 use sharp_basis::{BounceErrors, ErrorStats, FitReport, LightErrors, SharpBasis};
-use crate::shim::Observer;
+use sharp_colour::Observer;
 use sharp_spectra::{Grid, SampledSpectrum, SpectrumKind, SpectrumSet};
 use std::collections::BTreeMap;
 

@@ -38,7 +38,6 @@ mod encode;
 mod error;
 mod example;
 mod io;
-mod shim;
 mod json;
 pub mod layout;
 

@@ -36,11 +36,14 @@ pub fn generate_glsl(
         // Fragment shaders have no default float precision in ES; coefficients need highp.
         GlslVersion::Es300 => s.push_str("#version 300 es\nprecision highp float;\nprecision highp int;\n"),
     }
-    let dialect = match version {
-        GlslVersion::Core450 => "GLSL 450; the same body compiles as GLSL ES 3.00 with `--glsl-version 300es`",
-        GlslVersion::Es300 => "GLSL ES 3.00",
+    let (dialect, notes): (&str, &[&str]) = match version {
+        GlslVersion::Core450 => (
+            "GLSL 450",
+            &["The body below is also valid GLSL ES 3.00: `sharp codegen --glsl-version 300es`."],
+        ),
+        GlslVersion::Es300 => ("GLSL ES 3.00", &[]),
     };
-    for line in header_lines(input, dialect) {
+    for line in header_lines(input, dialect, notes) {
         s.push_str(&line);
         s.push('\n');
     }

@@ -24,8 +24,8 @@ pub struct CodegenInput {
     pub bundle_name: String,
     /// Bundle checksum as hex, written in the header comment.
     pub checksum_hex: String,
-    /// Bundle format version.
-    pub format_version: u32,
+    /// Bundle format version (`major.minor`).
+    pub format_version: String,
     /// Wavelength grid of the bundle's basis.
     pub grid: Grid,
     /// Output space name (`srgb-linear`, `rec2020`, `acescg`, `xyz`).

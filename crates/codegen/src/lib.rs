@@ -10,14 +10,16 @@
 //! - optionally (`with_tables`) every light and material of the bundle as constant arrays
 //!   `SHARP_LIGHTS` / `SHARP_MATERIALS` with index constants named after the spectra.
 //!
-//! The input is a plain [`CodegenInput`] (filled from a bundle, or built directly), so generation does not depend on how coefficients were obtained.
+//! The input is a plain [`CodegenInput`] (filled from a bundle by
+//! [`CodegenInput::from_bundle`], or built directly), so generation does not depend on how
+//! coefficients were obtained.
 //!
 //! ```
 //! use sharp_codegen::{generate, CodegenInput, Language, NamedCoefficients};
 //! let input = CodegenInput {
 //!     bundle_name: "example".into(),
 //!     checksum_hex: "00".into(),
-//!     format_version: 1,
+//!     format_version: "1.0".into(),
 //!     grid: Default::default(),
 //!     space: "srgb-linear".into(),
 //!     to_rgb: [vec![1.0, 0.0, 0.0], vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0]],
@@ -29,6 +31,7 @@
 //! assert!(wgsl.contains("const SHARP_LIGHT_D65: u32 = 0u;"));
 //! ```
 
+mod from_bundle;
 mod glsl;
 mod header;
 mod identifier;

@@ -15,7 +15,7 @@ pub fn generate_wgsl(input: &CodegenInput, with_tables: bool) -> Result<String, 
     let m = input.m();
     let k = vec4_count(m);
     let mut s = String::new();
-    for line in header_lines(input, "WGSL") {
+    for line in header_lines(input, "WGSL", &[]) {
         s.push_str(&line);
         s.push('\n');
     }

@@ -76,3 +76,35 @@ fn generated_glsl_matches_f64_on_gpu_via_naga() {
         }
     }
 }
+
+/// A real `sharp_bundle::Bundle` (the crate's example bundle, and any `.sharp` file named by
+/// SHARP_TEST_BUNDLE): the reference is the bundle's own f64 `coeffs_to(space, mul(e, s))`.
+#[test]
+fn generated_wgsl_matches_bundle_coeffs_to_on_gpu() {
+    use sharp_bundle::{mul, Bundle, DisplaySpace};
+    let mut bundles = vec![("example".to_string(), sharp_bundle::example_bundle())];
+    if let Some(p) = std::env::var_os("SHARP_TEST_BUNDLE") {
+        let p = std::path::PathBuf::from(p);
+        bundles.push((p.display().to_string(), Bundle::read(&p).expect("SHARP_TEST_BUNDLE readable")));
+    }
+    for (name, bundle) in bundles {
+        for space in DisplaySpace::ALL {
+            let input = CodegenInput::from_bundle(&bundle, &name, space);
+            // The generic reference (M from the input) must be the bundle's own mapping.
+            for (l, e) in bundle.lights().iter().enumerate() {
+                for (s, mat) in bundle.materials().iter().enumerate() {
+                    let r = common::reference_rgb(&input, [l as u32, s as u32, common::NO_SECOND, 0]);
+                    let b = bundle.coeffs_to(space, &mul(&e.coeffs, &mat.coeffs));
+                    for c in 0..3 {
+                        assert!((r[c] - b[c]).abs() <= 1e-12 * b[c].abs().max(1.0), "{name} {space}: {r:?} vs {b:?}");
+                    }
+                }
+            }
+            let src = generate(&input, Language::Wgsl, true).unwrap();
+            let shader = format!("{src}{}", common::WGSL_KERNEL);
+            if !check_on_gpu(&input, &shader, &format!("WGSL bundle {name} {space}")) {
+                return;
+            }
+        }
+    }
+}

@@ -210,11 +210,11 @@ fn output_is_deterministic_and_formatted() {
         assert!(longest < 160, "{lang:?}: a {longest}-character line is not human-readable");
         assert!(a.lines().count() > 50);
         assert!(!a.contains("NaN") && !a.contains("inf"), "{lang:?}");
-        for needle in ["bundle:          synthetic-m6-sharpened", "checksum:        0123456789abcdef", "grid:            400:700:5 nm (61 samples)", "m:               6 sharp coefficients in 2 vec4 (lanes 6..7 are zero)", "format version:  1"] {
+        for needle in ["bundle:          synthetic-m6-sharpened", "checksum:        0123456789abcdef", "grid:            400:700:5 nm (61 samples)", "m:               6 sharp coefficients in 2 vec4 (lanes 6..7 are zero)", "format version:  1.0"] {
             assert!(a.contains(needle), "{lang:?}: header lacks {needle:?}");
         }
         // Names in comments, index constants beside them.
-        assert!(a.contains("// 5: led white"), "{lang:?}");
+        assert!(a.contains("// 6: led white") && a.contains("SHARP_LIGHT_LED_WHITE"), "{lang:?}");
     }
 }
 

@@ -20,7 +20,9 @@ pub mod adaptation;
 pub mod delta_e;
 pub mod lab;
 pub mod observer;
+pub mod renderer_rgb;
 pub mod rgb_space;
+pub mod spectrum_colour;
 pub mod transfer;
 pub mod xyz;
 
@@ -28,6 +30,14 @@ pub use adaptation::{adapt, cat_matrix, Cat};
 pub use delta_e::{delta_e_2000, delta_e_2000_parametric, delta_e_76};
 pub use lab::{lab_to_xyz, xyz_to_lab, Lab};
 pub use observer::{Observer, UnknownObserver, OBSERVER_NAMES};
+pub use renderer_rgb::{albedo_rgb, emission_rgb, signal_rgb, RendererRgb};
 pub use rgb_space::RgbSpace;
+pub use spectrum_colour::{light_colours, reflectance_colours, SpectrumColour, SpectrumColourError};
 pub use transfer::{srgb_decode, srgb_encode};
 pub use xyz::{xy_to_xyz, xyy_to_xyz, xyz_to_xy, xyz_to_xyy, Xyy, Xyz, BLACK_CHROMATICITY};
+
+/// CIE D65 from the bundled library on `grid` (constant extension beyond its 300-780 nm table).
+fn bundled_d65(grid: &sharp_spectra::Grid) -> Vec<f64> {
+    // Embedded data, tested by sharp-spectra: failing here is a broken build, not user input.
+    sharp_spectra::library::illuminant("D65", grid).expect("bundled D65 is readable").values
+}

@@ -65,7 +65,7 @@ impl Observer {
     fn bundled(name: &str, grid: &Grid) -> Observer {
         // The tables are embedded in sharp-spectra and checked by its tests and ours; a failure
         // here is a broken build, not bad user input.
-        let tables = interim_observer_table(name)
+        let tables = sharp_spectra::library::observer_table(name)
             .unwrap_or_else(|e| panic!("bundled observer {name} is unreadable: {e}"));
         Observer::from_tables(name, grid, &tables)
     }
@@ -156,28 +156,6 @@ impl Observer {
         self.check_len("spectrum", spectrum.len());
         self.weighted_sums(spectrum.iter().copied())
     }
-}
-
-// INTERIM until sharp_spectra::library::observer_table lands: parse the bundled CSV here.
-fn interim_observer_table(name: &str) -> Result<[TabulatedSpectrum; 3], String> {
-    let text = match name {
-        "cie1931-2" => include_str!("../../../spectra/observers/cie1931_2deg.csv"),
-        "cie1964-10" => include_str!("../../../spectra/observers/cie1964_10deg.csv"),
-        _ => return Err(format!("no observer {name}")),
-    };
-    let mut t: [TabulatedSpectrum; 3] = std::array::from_fn(|i| TabulatedSpectrum {
-        name: ["x_bar", "y_bar", "z_bar"][i].into(),
-        wavelengths_nm: vec![],
-        values: vec![],
-    });
-    for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
-        let v: Vec<f64> = line.split(',').map(|c| c.trim().parse().map_err(|_| line.to_string())).collect::<Result<_, _>>()?;
-        for k in 0..3 {
-            t[k].wavelengths_nm.push(v[0]);
-            t[k].values.push(v[k + 1]);
-        }
-    }
-    Ok(t)
 }
 
 /// Linear interpolation of a tabulated function at `nm`; zero outside the table.

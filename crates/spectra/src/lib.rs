@@ -6,8 +6,11 @@
 //! [`SampledSpectrum`] values that share one [`Grid`]; the default is 400-700 nm every 5 nm.
 
 pub mod diagnostic;
+pub mod export;
 pub mod grid;
 pub mod ingest;
+pub mod library;
+pub mod load;
 pub mod resample;
 pub mod spectrum;
 

@@ -15,12 +15,20 @@
 pub mod bvh;
 pub mod camera;
 pub mod carrier;
+pub mod compare;
+pub mod de_map;
+pub mod dispatch;
+pub mod image_out;
 pub mod integrator;
 pub mod math;
 pub mod mesh;
+pub mod obj;
 pub mod render;
 pub mod rng;
 pub mod scene;
+pub mod scene_file;
+pub mod setup;
+pub mod spectrum_source;
 pub mod thin_film;
 
 pub use scene::Scene;

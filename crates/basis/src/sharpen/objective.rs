@@ -235,6 +235,157 @@ impl Objective {
     }
 }
 
+impl Objective {
+    /// Number of residuals of [`Objective::residuals`].
+    pub fn residual_count(&self) -> usize {
+        let one: usize = self.one.iter().map(|b| b.targets.ncols()).sum();
+        let two: usize = self.two.iter().map(|b| b.targets.ncols()).sum();
+        self.m * (one + two) + 1
+    }
+
+    /// The objective as a least-squares problem: a residual vector whose squared norm is
+    /// `evaluate(t).total`, and (when asked) its Jacobian with respect to T flattened
+    /// column-major (`T[(a, b)]` is parameter `a + b m`). Rows: every residual of every
+    /// one-bounce block, scaled by `sqrt(one_scale)`, then every second-bounce residual scaled
+    /// by `sqrt(w2 two_scale)`, then `sqrt(rho) max(0, ln(cond / max_cond))`.
+    ///
+    /// Column (a, b) of one residual's Jacobian (derivatives of `dP = -P dT P`):
+    /// one bounce `e_a w_b - A[:, a] u_b - B[:, a] v_b` with `A = T diag(v) P`,
+    /// `B = T diag(u) P`; second bounce (compressed) `e_a w_b - A[:, a] u_b -
+    /// 2 T diag(u o P[:, a]) M[:, b]` with `A = T diag(h) P`, `M = P Y P^T`.
+    pub fn residuals(&self, t: &DMatrix<f64>, want_jacobian: bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
+        let m = self.m;
+        let mm = m * m;
+        let p = t.clone().try_inverse()?;
+        let rows = self.residual_count();
+        let mut res = DVector::<f64>::zeros(rows);
+        let mut jac = if want_jacobian { Some(DMatrix::<f64>::zeros(rows, mm)) } else { None };
+        let mut row = 0;
+        // Fill one residual's rows (r, and its Jacobian through `block_jac(a, b) -> column`).
+        let mut put = |row: usize, r: &[f64], scale: f64, cols: Option<&dyn Fn(usize, usize, &mut [f64])>| {
+            for g in 0..m {
+                res[row + g] = scale * r[g];
+            }
+            if let (Some(j), Some(f)) = (jac.as_mut(), cols) {
+                let mut col = vec![0.0; m];
+                for b in 0..m {
+                    for a in 0..m {
+                        f(a, b, &mut col);
+                        for g in 0..m {
+                            j[(row + g, a + b * m)] = scale * col[g];
+                        }
+                    }
+                }
+            }
+        };
+        let s1 = self.one_scale.sqrt();
+        for block in &self.one {
+            let u = &p * &block.light;
+            let bm = t * diag_mul(&u, &p);
+            for k in 0..block.materials.ncols() {
+                let v = &p * block.materials.column(k);
+                let w = u.component_mul(&v);
+                let r = t * &w - block.targets.column(k);
+                if want_jacobian {
+                    let am = t * diag_mul(&v, &p);
+                    let f = |a: usize, b: usize, col: &mut [f64]| {
+                        for g in 0..m {
+                            col[g] = if g == a { w[b] } else { 0.0 } - am[(g, a)] * u[b] - bm[(g, a)] * v[b];
+                        }
+                    };
+                    put(row, r.as_slice(), s1, Some(&f));
+                } else {
+                    put(row, r.as_slice(), s1, None);
+                }
+                row += m;
+            }
+        }
+        let s2 = (self.two_scale * self.two_bounce_weight).sqrt();
+        for block in &self.two {
+            let u = &p * &block.light;
+            match &block.inputs {
+                PairInputs::Compressed { ys } => {
+                    for (k, y) in ys.iter().enumerate() {
+                        let mk = &p * y * p.transpose();
+                        let h = mk.diagonal();
+                        let w = u.component_mul(&h);
+                        let r = t * &w - block.targets.column(k);
+                        if want_jacobian {
+                            let am = t * diag_mul(&h, &p);
+                            let cs: Vec<DMatrix<f64>> =
+                                (0..m).map(|a| t * diag_mul(&u.component_mul(&p.column(a)), &mk)).collect();
+                            let f = |a: usize, b: usize, col: &mut [f64]| {
+                                for g in 0..m {
+                                    col[g] = if g == a { w[b] } else { 0.0 } - am[(g, a)] * u[b] - 2.0 * cs[a][(g, b)];
+                                }
+                            };
+                            put(row, r.as_slice(), s2, Some(&f));
+                        } else {
+                            put(row, r.as_slice(), s2, None);
+                        }
+                        row += m;
+                    }
+                }
+                PairInputs::Explicit { left, right } => {
+                    for k in 0..left.ncols() {
+                        let vl = &p * left.column(k);
+                        let vr = &p * right.column(k);
+                        let h = vl.component_mul(&vr);
+                        let w = u.component_mul(&h);
+                        let r = t * &w - block.targets.column(k);
+                        if want_jacobian {
+                            let am = t * diag_mul(&h, &p);
+                            let bl = t * diag_mul(&u.component_mul(&vl), &p);
+                            let br = t * diag_mul(&u.component_mul(&vr), &p);
+                            let f = |a: usize, b: usize, col: &mut [f64]| {
+                                for g in 0..m {
+                                    col[g] = if g == a { w[b] } else { 0.0 }
+                                        - am[(g, a)] * u[b]
+                                        - br[(g, a)] * vl[b]
+                                        - bl[(g, a)] * vr[b];
+                                }
+                            };
+                            put(row, r.as_slice(), s2, Some(&f));
+                        } else {
+                            put(row, r.as_slice(), s2, None);
+                        }
+                        row += m;
+                    }
+                }
+            }
+        }
+        // conditioning penalty as one more residual
+        let svd = t.clone().svd(true, true);
+        let sv = &svd.singular_values;
+        let (imax, imin) = (sv.imax(), sv.imin());
+        let (smax, smin) = (sv[imax], sv[imin]);
+        if !(smin > 0.0) {
+            return None;
+        }
+        let excess = (smax / smin / self.max_cond).ln();
+        let sr = self.cond_penalty.sqrt();
+        if excess > 0.0 {
+            res[row] = sr * excess;
+            if let Some(j) = jac.as_mut() {
+                let (uu, vt) = (svd.u.as_ref()?, svd.v_t.as_ref()?);
+                let dlog = uu.column(imax) * vt.row(imax) / smax - uu.column(imin) * vt.row(imin) / smin;
+                for (c, x) in dlog.iter().enumerate() {
+                    j[(row, c)] = sr * x;
+                }
+            }
+        }
+        if res.iter().any(|x| !x.is_finite()) || jac.as_ref().is_some_and(|j| j.iter().any(|x| !x.is_finite())) {
+            return None;
+        }
+        Some((res, jac))
+    }
+}
+
+/// `diag(d) x`.
+fn diag_mul(d: &DVector<f64>, x: &DMatrix<f64>) -> DMatrix<f64> {
+    scale_rows(x, d)
+}
+
 /// Penalty strength rho. Costs are relative energies (typically 1e-5..1e-2), so rho = 10
 /// makes exceeding `max_cond` by 1 % cost about 1e-3, more than any residual gain seen, while
 /// leaving the objective smooth enough for L-BFGS.

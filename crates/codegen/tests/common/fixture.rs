@@ -116,7 +116,7 @@ pub fn input(m: usize, sharpen: bool) -> CodegenInput {
     CodegenInput {
         bundle_name: format!("synthetic-m{m}{}", if sharpen { "-sharpened" } else { "" }),
         checksum_hex: "0123456789abcdef".into(),
-        format_version: 1,
+        format_version: "1.0".into(),
         grid: Default::default(),
         space: "srgb-linear".into(),
         to_rgb: [0, 1, 2].map(|r| m_rgb.row(r).iter().cloned().collect()),

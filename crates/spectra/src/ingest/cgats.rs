@@ -47,7 +47,8 @@ fn tokens(text: &str, line: usize, diags: &mut Vec<Diagnostic>) -> Vec<Token> {
         if c == '#' {
             break;
         }
-        let at = Pos::new(line, i + 1);
+        // Columns count tokens (fields), as a spreadsheet counts columns.
+        let at = Pos::new(line, out.len() + 1);
         if c == '"' {
             let mut s = String::new();
             i += 1;
@@ -101,12 +102,20 @@ enum State {
     Data,
 }
 
-/// Parses CGATS text into raw spectra.
-pub(crate) fn parse(text: &str, diags: &mut Vec<Diagnostic>) -> Vec<RawSpectrum> {
+/// Parses CGATS text into raw spectra, and the `SPECTRAL_NORM` the file declares (ArgyllCMS
+/// writes `SPECTRAL_NORM "100"` for percent values).
+pub(crate) fn parse(text: &str, diags: &mut Vec<Diagnostic>) -> (Vec<RawSpectrum>, Option<f64>) {
+    let mut norm = None;
+    let out = parse_tables(text, &mut norm, diags);
+    (out, norm)
+}
+
+fn parse_tables(text: &str, norm: &mut Option<f64>, diags: &mut Vec<Diagnostic>) -> Vec<RawSpectrum> {
     let mut state = State::Header;
     let mut table = Table::default();
     let mut out = Vec::new();
     let mut saw_format = false;
+    let mut first_format_line = 1;
     let mut saw_spectral = false;
     for (li, raw_line) in text.lines().enumerate() {
         let line = li + 1;
@@ -128,11 +137,21 @@ pub(crate) fn parse(text: &str, diags: &mut Vec<Diagnostic>) -> Vec<RawSpectrum>
                         }
                     }
                 };
-                if is_kw(kw, "NUMBER_OF_FIELDS") {
+                if is_kw(kw, "SPECTRAL_NORM") {
+                    match toks.get(1).map(|t| parse_number(&t.text, false)) {
+                        Some(Ok(v)) if v > 0.0 => *norm = Some(v),
+                        _ => diags.push(
+                            Diagnostic::error("SPECTRAL_NORM needs a positive number").at(kw.at.line, kw.at.col),
+                        ),
+                    }
+                } else if is_kw(kw, "NUMBER_OF_FIELDS") {
                     table.number_of_fields = count(diags);
                 } else if is_kw(kw, "NUMBER_OF_SETS") {
                     table.number_of_sets = count(diags);
                 } else if is_kw(kw, "BEGIN_DATA_FORMAT") {
+                    if !saw_format {
+                        first_format_line = line;
+                    }
                     saw_format = true;
                     state = State::Format;
                     let rest: Vec<Token> = toks[1..].to_vec();
@@ -196,7 +215,7 @@ pub(crate) fn parse(text: &str, diags: &mut Vec<Diagnostic>) -> Vec<RawSpectrum>
             Diagnostic::error(
                 "no spectral fields (SPECTRAL_NM380, SPECTRAL_380 or nm380 style) in BEGIN_DATA_FORMAT",
             )
-            .at(1, 1),
+            .at_line(first_format_line),
         );
     }
     out
@@ -275,12 +294,12 @@ mod tests {
     fn reads_a_small_file() {
         let text = "CGATS.17\nORIGINATOR \"x y\"\nNUMBER_OF_FIELDS 4\nBEGIN_DATA_FORMAT\nSAMPLE_ID SAMPLE_NAME SPECTRAL_NM400 SPECTRAL_NM410\nEND_DATA_FORMAT\nNUMBER_OF_SETS 2\nBEGIN_DATA\n1 \"A 1\" 0.1 0.2\n2 \"A 2\" 0.3 0.4\nEND_DATA\n";
         let mut d = Vec::new();
-        let s = parse(text, &mut d);
+        let (s, _) = parse(text, &mut d);
         assert!(d.is_empty(), "{d:?}");
         assert_eq!(s.len(), 2);
         assert_eq!(s[1].name, "A 2");
         assert_eq!(s[1].samples[1].value, 0.4);
-        assert_eq!(s[1].samples[1].value_at, Pos::new(10, 13));
+        assert_eq!(s[1].samples[1].value_at, Pos::new(10, 4));
     }
 
     #[test]
@@ -289,7 +308,7 @@ mod tests {
         let mut d = Vec::new();
         parse(text, &mut d);
         let msgs: Vec<String> = d.iter().map(|x| x.to_string()).collect();
-        assert!(msgs.iter().any(|m| m.starts_with("6:16: error: NUMBER_OF_SETS is 3")), "{msgs:?}");
-        assert!(msgs.iter().any(|m| m.starts_with("9:3: error: set has 2 value(s)")), "{msgs:?}");
+        assert!(msgs.iter().any(|m| m.starts_with("6:2: error: NUMBER_OF_SETS is 3")), "{msgs:?}");
+        assert!(msgs.iter().any(|m| m.starts_with("9:2: error: set has 2 value(s)")), "{msgs:?}");
     }
 }

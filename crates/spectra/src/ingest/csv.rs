@@ -96,8 +96,10 @@ pub(crate) fn split_records(text: &str, delim: Delimiter, diags: &mut Vec<Diagno
     let (mut in_quotes, mut after_quote, mut reported_after_quote) = (false, false, false);
     let mut chars = text.chars().peekable();
 
+    // Columns in diagnostics count fields (as a spreadsheet counts columns), not characters.
     let finish_field = |fields: &mut Vec<Field>, field: &mut Field, next_at: Pos| {
         let mut f = std::mem::replace(field, Field { text: String::new(), quoted: false, at: next_at });
+        f.at.col = fields.len() + 1;
         if !f.quoted {
             f.text = f.text.trim().to_string();
         }
@@ -171,7 +173,7 @@ pub(crate) fn split_records(text: &str, delim: Delimiter, diags: &mut Vec<Diagno
             if !c.is_whitespace() && !reported_after_quote {
                 diags.push(
                     Diagnostic::error(format!("unexpected '{c}' after the closing quote of a field"))
-                        .at(line, col),
+                        .at(line, fields.len() + 1),
                 );
                 reported_after_quote = true;
             }
@@ -186,7 +188,7 @@ pub(crate) fn split_records(text: &str, delim: Delimiter, diags: &mut Vec<Diagno
     if in_quotes {
         diags.push(
             Diagnostic::error("unterminated quoted field: the closing '\"' is missing")
-                .at(field.at.line, field.at.col),
+                .at(field.at.line, fields.len() + 1),
         );
     }
     if field_started || !fields.is_empty() {
@@ -220,9 +222,12 @@ pub(crate) fn parse(text: &str, path: &Path, diags: &mut Vec<Diagnostic>) -> Vec
     if header.fields.iter().all(num) {
         return parse_wide(&records, None, path, decimal_comma, diags);
     }
+    // Long if the first data row starts with a name and most header cells are wavelengths
+    // (most, not all, so that one mistyped header such as `44O` is reported as such).
+    let wavelength_headers = header.fields[1..].iter().filter(|f| parse_wavelength_label(&f.text).is_some()).count();
     let long = records.get(1).is_some_and(|r| !num(&r.fields[0]))
-        && header.fields.len() >= 2
-        && header.fields[1..].iter().all(|f| parse_wavelength_label(&f.text).is_some());
+        && wavelength_headers >= 2
+        && 2 * wavelength_headers > header.fields.len() - 1;
     if long {
         parse_long(&records, decimal_comma, diags)
     } else {
@@ -292,7 +297,7 @@ fn parse_wide(
         let nm = match parse_number(&wl.text, decimal_comma) {
             Ok(v) => v,
             Err(e) => {
-                diags.push(number_diagnostic(e, &wl.text, "wavelength", wl.at));
+                diags.push(number_diagnostic(e, &wl.text, "wavelength in nm, first column", wl.at));
                 continue;
             }
         };
@@ -309,10 +314,20 @@ fn parse_wide(
 /// Long: the header holds wavelengths, every following row is `name, value, value, ...`.
 fn parse_long(records: &[Record], decimal_comma: bool, diags: &mut Vec<Diagnostic>) -> Vec<RawSpectrum> {
     let header = &records[0];
-    let wavelengths: Vec<(f64, Pos)> = header.fields[1..]
-        .iter()
-        .map(|f| (parse_wavelength_label(&f.text).unwrap_or(f64::NAN), f.at))
-        .collect();
+    let mut wavelengths: Vec<Option<(f64, Pos)>> = Vec::new();
+    for f in &header.fields[1..] {
+        let nm = parse_wavelength_label(&f.text);
+        if nm.is_none() {
+            let shown: String = f.text.chars().take(40).collect();
+            diags.push(
+                Diagnostic::error(format!(
+                    "column header '{shown}' is not a wavelength (a long CSV has wavelengths in nm as headers)"
+                ))
+                .at(f.at.line, f.at.col),
+            );
+        }
+        wavelengths.push(nm.map(|nm| (nm, f.at)));
+    }
     let width = header.fields.len();
     let mut out = Vec::new();
     for r in &records[1..] {
@@ -322,7 +337,8 @@ fn parse_long(records: &[Record], decimal_comma: bool, diags: &mut Vec<Diagnosti
         }
         let name = &r.fields[0];
         let mut spec = RawSpectrum { name: name.text.clone(), name_at: name.at, samples: Vec::new() };
-        for (&(nm, nm_at), f) in wavelengths.iter().zip(&r.fields[1..]) {
+        for (wl, f) in wavelengths.iter().zip(&r.fields[1..]) {
+            let Some((nm, nm_at)) = *wl else { continue };
             match parse_number(&f.text, decimal_comma) {
                 Ok(value) => spec.samples.push(RawSample { nm, nm_at, value, value_at: f.at }),
                 Err(e) => diags.push(number_diagnostic(e, &f.text, &format!("'{}' at {nm} nm", spec.name), f.at)),
@@ -354,8 +370,8 @@ mod tests {
     fn columns_are_located() {
         let mut diags = Vec::new();
         let r = split_records("nm; x\n400;  0,5\n", Delimiter::Semicolon, &mut diags);
-        assert_eq!(r[1].fields[1].at, Pos::new(2, 7));
-        assert_eq!(r[0].fields[1].at, Pos::new(1, 5));
+        assert_eq!(r[1].fields[1].at, Pos::new(2, 2));
+        assert_eq!(r[0].fields[1].at, Pos::new(1, 2));
     }
 
     #[test]
@@ -369,7 +385,7 @@ mod tests {
         let mut diags = Vec::new();
         split_records("nm,\"abc\n400,1\n", Delimiter::Comma, &mut diags);
         assert_eq!(diags.len(), 1);
-        assert_eq!((diags[0].line, diags[0].column), (Some(1), Some(4)));
+        assert_eq!((diags[0].line, diags[0].column), (Some(1), Some(2)));
     }
 
     #[test]

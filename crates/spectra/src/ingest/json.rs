@@ -435,7 +435,7 @@ fn spectrum(index: usize, v: Value, v_at: Pos, kind: SpectrumKind, diags: &mut V
     if vals.is_none() {
         missing("values", diags);
     }
-    let ((name, name_at), (wls, wls_at), (vals, _)) = (name?, wls?, vals?);
+    let ((name, name_at), (wls, _), (vals, vals_at)) = (name?, wls?, vals?);
     if wls.len() != vals.len() {
         diags.push(at(
             Diagnostic::error(format!(
@@ -443,7 +443,7 @@ fn spectrum(index: usize, v: Value, v_at: Pos, kind: SpectrumKind, diags: &mut V
                 vals.len(),
                 wls.len()
             )),
-            wls_at,
+            vals_at,
         ));
         return None;
     }

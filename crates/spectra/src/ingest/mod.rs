@@ -30,12 +30,15 @@ pub const PERCENT_SUSPICION_THRESHOLD: f64 = 1.5;
 /// How the values of a file are scaled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Scale {
-    /// Values are fractions (reflectance 0..1); used as they are, no warning.
+    /// Values are fractions (reflectance 0..1); used as they are, even when the file declares
+    /// another full scale; a reflectance above [`PERCENT_SUSPICION_THRESHOLD`] still warns.
     Fraction,
     /// Values are percent; divided by 100.
     Percent,
-    /// Values are used as they are, never divided; a warning (suggesting `--percent`) when a
-    /// reflectance exceeds [`PERCENT_SUSPICION_THRESHOLD`].
+    /// Values are used as they are, never divided on a guess; a warning (suggesting
+    /// `--percent`) when a reflectance exceeds [`PERCENT_SUSPICION_THRESHOLD`]. The one
+    /// exception is a file that declares its own full scale (CGATS `SPECTRAL_NORM "100"`, as
+    /// ArgyllCMS writes): its values are divided by that declared value.
     #[default]
     Auto,
 }
@@ -87,6 +90,8 @@ pub struct SourceLocation {
     pub line: usize,
     /// 1-based column of the name.
     pub column: usize,
+    /// `(line, column)` of each source wavelength, in order (empty for library data).
+    pub wavelength_at: Vec<(u32, u32)>,
 }
 
 /// The spectra of a file that read without errors, and the warnings found on the way.
@@ -140,21 +145,28 @@ pub fn read_bytes(bytes: &[u8], path: &Path, opts: &IngestOptions) -> Result<Ing
     let mut diags = Vec::new();
     let text = decode(bytes, &mut diags);
     let format = opts.format.unwrap_or_else(|| sniff_format(path, &text));
-    let parsed = if text.trim().is_empty() {
+    let mut declared_norm = None;
+    let parsed = if diags.iter().any(|d| d.is_error()) {
+        Vec::new()
+    } else if text.trim().is_empty() {
         diags.push(Diagnostic::error("file is empty: no spectra").at(1, 1));
         Vec::new()
     } else {
         let parsed = match format {
             Format::Csv => csv::parse(&text, path, &mut diags),
             Format::Json => json::parse(&text, opts.kind, &mut diags),
-            Format::Cgats => cgats::parse(&text, &mut diags),
+            Format::Cgats => {
+                let (spectra, norm) = cgats::parse(&text, &mut diags);
+                declared_norm = norm;
+                spectra
+            }
         };
         if parsed.is_empty() && !diags.iter().any(|d| d.is_error()) {
             diags.push(Diagnostic::error("no spectra found in the file").at(1, 1));
         }
         parsed
     };
-    let spectra = validate(parsed, opts, &mut diags);
+    let spectra = validate(parsed, opts, declared_norm, &mut diags);
     let mut diags: Vec<Diagnostic> = dedup(diags).into_iter().map(|d| d.in_file(path)).collect();
     if opts.strict {
         diags = diags.into_iter().map(Diagnostic::into_error).collect();
@@ -164,9 +176,9 @@ pub fn read_bytes(bytes: &[u8], path: &Path, opts: &IngestOptions) -> Result<Ing
     }
     let locations = spectra
         .iter()
-        .map(|(_, at)| SourceLocation { file: path.to_path_buf(), line: at.line, column: at.col })
+        .map(|(_, at, wl)| SourceLocation { file: path.to_path_buf(), line: at.line, column: at.col, wavelength_at: wl.clone() })
         .collect();
-    Ok(Ingested { spectra: spectra.into_iter().map(|(s, _)| s).collect(), warnings: diags, locations, format })
+    Ok(Ingested { spectra: spectra.into_iter().map(|(s, _, _)| s).collect(), warnings: diags, locations, format })
 }
 
 /// The format of a file: by extension, then by content.
@@ -191,11 +203,9 @@ pub fn sniff_format(path: &Path, text: &str) -> Format {
     Format::Csv
 }
 
-/// Bytes to text: UTF-8 (BOM removed), UTF-16 with a BOM, or else Latin-1 with a warning.
+/// Bytes to text: UTF-8 (a BOM removed) or UTF-16 with a BOM. Anything else is an error
+/// naming the first bad byte: guessing a legacy encoding could silently change a name.
 fn decode(bytes: &[u8], diags: &mut Vec<Diagnostic>) -> String {
-    if let Some(rest) = bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]) {
-        return decode_utf8_or_latin1(rest, diags);
-    }
     let utf16 = |rest: &[u8], le: bool| {
         let units: Vec<u16> = rest
             .chunks(2)
@@ -212,21 +222,22 @@ fn decode(bytes: &[u8], diags: &mut Vec<Diagnostic>) -> String {
     if let Some(rest) = bytes.strip_prefix(&[0xFE, 0xFF]) {
         return utf16(rest, false);
     }
-    decode_utf8_or_latin1(bytes, diags)
-}
-
-fn decode_utf8_or_latin1(bytes: &[u8], diags: &mut Vec<Diagnostic>) -> String {
+    let bytes = bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]).unwrap_or(bytes);
     match std::str::from_utf8(bytes) {
         Ok(s) => s.to_string(),
         Err(e) => {
-            // Instruments on Windows write Latin-1 / Windows-1252 (a degree sign, an accented
-            // name); reading those bytes as Latin-1 keeps every number intact.
-            let line = 1 + bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count();
+            let good = &bytes[..e.valid_up_to()];
+            let line = 1 + good.iter().filter(|&&b| b == b'\n').count();
+            let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            let col = 1 + String::from_utf8_lossy(&good[line_start..]).chars().count();
             diags.push(
-                Diagnostic::warning("file is not valid UTF-8; read as Latin-1 (names may show wrong accents)")
-                    .at_line(line),
+                Diagnostic::error(format!(
+                    "file is not UTF-8 text (byte 0x{:02X}); save it as UTF-8",
+                    bytes[e.valid_up_to()]
+                ))
+                .at(line, col),
             );
-            bytes.iter().map(|&b| b as char).collect()
+            String::new()
         }
     }
 }
@@ -332,11 +343,22 @@ pub(crate) fn parse_wavelength_label(label: &str) -> Option<f64> {
 }
 
 /// The checks every format shares. Returns the spectra that passed, with the location of
-/// their names; pushes every problem to `diags`.
-fn validate(raw: Vec<RawSpectrum>, opts: &IngestOptions, diags: &mut Vec<Diagnostic>) -> Vec<(TabulatedSpectrum, Pos)> {
+/// their names; pushes every problem to `diags`. `declared_norm` is a full-scale value the
+/// file itself declares (CGATS `SPECTRAL_NORM`, 100 for percent), honoured under
+/// [`Scale::Auto`] because it is the file's statement, not a guess.
+fn validate(
+    raw: Vec<RawSpectrum>,
+    opts: &IngestOptions,
+    declared_norm: Option<f64>,
+    diags: &mut Vec<Diagnostic>,
+) -> Vec<(TabulatedSpectrum, Pos, Vec<(u32, u32)>)> {
     let mut out = Vec::new();
     let mut seen: std::collections::HashMap<String, Pos> = std::collections::HashMap::new();
-    let factor = if opts.scale == Scale::Percent { 0.01 } else { 1.0 };
+    let factor = match (opts.scale, declared_norm) {
+        (Scale::Percent, _) => 0.01,
+        (Scale::Auto, Some(norm)) => 1.0 / norm,
+        _ => 1.0,
+    };
     // Largest reflectance in the file, for one percent warning per file rather than one
     // per spectrum.
     let mut file_max: Option<(f64, Pos, String)> = None;
@@ -361,13 +383,15 @@ fn validate(raw: Vec<RawSpectrum>, opts: &IngestOptions, diags: &mut Vec<Diagnos
             seen.insert(spec.name.clone(), name_at);
         }
         if spec.samples.len() < 2 {
+            // Point at the lone sample when there is one: that is where data is missing.
+            let at = spec.samples.first().map_or(name_at, |s| s.nm_at);
             diags.push(
                 Diagnostic::error(format!(
                     "spectrum '{}' has {} usable sample(s); at least 2 are needed",
                     spec.name,
                     spec.samples.len()
                 ))
-                .at(name_at.line, name_at.col),
+                .at(at.line, at.col),
             );
             ok = false;
         }
@@ -463,16 +487,17 @@ fn validate(raw: Vec<RawSpectrum>, opts: &IngestOptions, diags: &mut Vec<Diagnos
             );
         }
         if ok {
-            out.push((TabulatedSpectrum { name: spec.name, wavelengths_nm: wavelengths, values }, name_at));
+            let wl_at = spec.samples.iter().map(|s| (s.nm_at.line as u32, s.nm_at.col as u32)).collect();
+            out.push((TabulatedSpectrum { name: spec.name, wavelengths_nm: wavelengths, values }, name_at, wl_at));
         }
     }
     if opts.kind == SpectrumKind::Reflectance {
-        if let (Scale::Auto, Some((v, at, name))) = (opts.scale, &file_max) {
+        if let (Scale::Auto | Scale::Fraction, Some((v, at, name))) = (opts.scale, &file_max) {
             if *v > PERCENT_SUSPICION_THRESHOLD {
                 diags.push(
                     Diagnostic::warning(format!(
                         "reflectance {v} in '{name}' exceeds {PERCENT_SUSPICION_THRESHOLD}: values were kept as fractions; \
-                         if the file holds percent, pass --percent (or --fraction to silence this)"
+                         if the file holds percent, pass --percent"
                     ))
                     .at(at.line, at.col),
                 );

@@ -1,0 +1,14 @@
+//! Fuzz the json reader of `sharp_spectra::ingest` (and the resampler behind it): arbitrary bytes
+//! must give spectra or diagnostics, never a panic, and an accepted file must resample to
+//! finite values.
+#![no_main]
+
+#[path = "text_common.rs"]
+mod text_common;
+
+use libfuzzer_sys::fuzz_target;
+use sharp_spectra::ingest::Format;
+
+fuzz_target!(|data: &[u8]| {
+    text_common::run(data, Format::Json, "fuzz.json");
+});
