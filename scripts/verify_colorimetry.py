@@ -124,7 +124,9 @@ def check_reflectances(grid: str, tmp: Path):
 
 def check_lights(grid: str):
     files = sorted((ROOT / "spectra" / "illuminants").glob("*.csv"))
-    ours = json.loads(run_sharp("spectra", "xyz", *map(str, files), "--kind", "illuminant",
+    # By bundled name (each file's stem), as a user would ask for them; the library bridges
+    # the coarse Cornell-box light table (100 nm steps), which a user file may not have.
+    ours = json.loads(run_sharp("spectra", "xyz", *[f.stem for f in files], "--kind", "illuminant",
                                 "--grid", grid, "--json"))
     fine = colour.SpectralShape(360, 830, 1)
     cmfs = colour.MSDS_CMFS[CMFS_NAME].copy().align(fine)
@@ -134,8 +136,10 @@ def check_lights(grid: str):
         w, names, v = read_wide_csv(f)
         sd = colour.SpectralDistribution(dict(zip(w, v[:, 0])), name=names[0])
         # colour-science aligns with its default interpolator (Sprague for uniform data) and
-        # constant extrapolation, as CIE 15 recommends.
-        xyz_cs = colour.sd_to_XYZ(sd.copy().align(fine), cmfs, method="Integration")
+        # constant extrapolation, as CIE 15 recommends; Sprague needs six samples, so shorter
+        # tables (the Cornell-box light) are interpolated linearly, as sharp does.
+        interp = {} if len(w) >= 6 else {"interpolator": colour.LinearInterpolator}
+        xyz_cs = colour.sd_to_XYZ(sd.copy().align(fine, **interp), cmfs, method="Integration")
         xyz_cs = xyz_cs * 100.0 / xyz_cs[1]
         xyz_ours = np.array(o["XYZ"])
         de = float(lab_de00(colour.XYZ_to_Lab(xyz_ours / 100, colour.XYZ_to_xy(white / 100)),

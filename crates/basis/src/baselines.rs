@@ -22,13 +22,7 @@
 use crate::evaluate::Readout;
 use crate::SharpBasis;
 use nalgebra::{DMatrix, Matrix3, Vector3};
-use sharp_colour::{Observer, RgbSpace};
-// INTERIM until sharp_colour::renderer_rgb lands (returns NaN, so the RGB baseline errors).
-mod renderer_rgb {
-    use sharp_colour::{Observer, RgbSpace};
-    pub fn albedo_rgb(_: &Observer, _: &RgbSpace, _: &[f64]) -> [f64; 3] { [f64::NAN; 3] }
-    pub fn emission_rgb(_: &Observer, _: &RgbSpace, _: &[f64]) -> [f64; 3] { [f64::NAN; 3] }
-}
+use sharp_colour::{renderer_rgb::RendererRgb, Observer, RgbSpace};
 use sharp_spectra::{Grid, SpectrumSet};
 
 /// XYZ predictions of one representation under one light (already normalised and adapted by
@@ -243,21 +237,19 @@ impl Predictor for PeercyLight<'_> {
 /// Light-independent part of the RGB baseline: each material's albedo RGB.
 pub(crate) struct RgbModel {
     space: RgbSpace,
+    convention: RendererRgb,
     albedo: Vec<[f64; 3]>,
 }
 
 impl RgbModel {
     pub(crate) fn new(observer: &Observer, space: RgbSpace, materials: &SpectrumSet) -> Self {
-        let albedo = materials
-            .spectra
-            .iter()
-            .map(|s| renderer_rgb::albedo_rgb(observer, &space, &s.values))
-            .collect();
-        RgbModel { space, albedo }
+        let convention = RendererRgb::new(observer, &space);
+        let albedo = materials.spectra.iter().map(|s| convention.albedo_rgb(&s.values)).collect();
+        RgbModel { space, convention, albedo }
     }
 
-    pub(crate) fn for_light(&self, observer: &Observer, readout: &Readout, light: &[f64]) -> RgbLight<'_> {
-        let e = renderer_rgb::emission_rgb(observer, &self.space, light);
+    pub(crate) fn for_light(&self, readout: &Readout, light: &[f64]) -> RgbLight<'_> {
+        let e = self.convention.emission_rgb(light);
         let to_xyz = self.space.rgb_to_xyz_matrix();
         // Scale so the perfect diffuser (albedo (1,1,1)) lands on the light's white, Y = 100,
         // before the readout's adaptation, exactly like the exact product.

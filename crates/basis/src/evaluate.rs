@@ -223,9 +223,9 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// The white D65 Lab is relative to under [`LabReference::D65Adapted`]: D65 from the bundled
 /// library on the evaluation grid, through the same observer (Y = 100).
 pub fn d65_white(observer: &Observer, grid: &Grid) -> Result<Xyz, EvalError> {
-    // INTERIM until sharp_spectra::library lands.
-    let _ = observer;
-    Err(EvalError::D65 { grid: *grid, message: "library not available yet".into() })
+    let d65 = sharp_spectra::library::illuminant("D65", grid)
+        .map_err(|e| EvalError::D65 { grid: *grid, message: e.to_string() })?;
+    Ok(observer.illuminant_white(&d65.values))
 }
 
 /// Exact Lab of every one-bounce and two-bounce colour under one light.
@@ -311,7 +311,7 @@ pub fn evaluate(
                 Prepared::Sharp(m) => bounce_errors(&m.for_light(&readout, e), &readout, &exact, &pairs, name, &light.name)?,
                 Prepared::Pca(m) => bounce_errors(&m.for_light(&readout, e), &readout, &exact, &pairs, name, &light.name)?,
                 Prepared::Rgb(m) => {
-                    bounce_errors(&m.for_light(observer, &readout, e), &readout, &exact, &pairs, name, &light.name)?
+                    bounce_errors(&m.for_light(&readout, e), &readout, &exact, &pairs, name, &light.name)?
                 }
             };
             baselines.insert(name.clone(), errors);

@@ -4,7 +4,7 @@
 //! colour signals (one bounce, plus second bounces when asked) and take Q from their
 //! uncentred PCA; build the sharpening objective (reduced by default, exact); minimise it
 //! from several starts (closed form, Drew-Finlayson, band boxes, seeded random bands) with
-//! L-BFGS under a conditioning penalty; order T's columns by wavelength; report.
+//! Levenberg-Marquardt under a conditioning penalty; order T's columns by wavelength; report.
 
 use crate::pca::{pca_basis, signal_rank};
 use crate::sharpen::closed_form::{closed_form_one_light, mean_k_start};
@@ -12,7 +12,7 @@ use crate::sharpen::direct::direct_objective;
 use crate::sharpen::drew_finlayson::{default_intervals, df_directions};
 use crate::sharpen::objective::{Evaluation, Objective};
 use crate::sharpen::reduced::reduced_objective;
-use crate::sharpen::refine::{refine, RefineOptions};
+use crate::sharpen::refine::{refine, LmOptions};
 use crate::sharpen::starts::{box_directions, equal_bands, random_directions, scale_columns};
 use crate::sharpen::FitData;
 use crate::signals::{light_scales, pair_factors, pca_signals, sample_pairs, LightWeighting, SecondBouncePairs};
@@ -99,8 +99,8 @@ pub struct FitOptions {
     pub random_starts: usize,
     /// Drew-Finlayson intervals in nm (one per basis vector); `None`: m equal partitions.
     pub df_intervals: Option<Vec<(f64, f64)>>,
-    /// L-BFGS iteration cap per start.
-    pub max_iters: u64,
+    /// Levenberg-Marquardt budget per start, in units of m^2 + 1 residual evaluations.
+    pub lm_patience: usize,
 }
 
 impl Default for FitOptions {
@@ -119,7 +119,7 @@ impl Default for FitOptions {
             seed: 1,
             random_starts: 4,
             df_intervals: None,
-            max_iters: 400,
+            lm_patience: LmOptions::default().patience,
         }
     }
 }
@@ -335,7 +335,7 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
             if starts.is_empty() {
                 return Err(FitError::Numerical("no usable start for the sharpening solve"));
             }
-            let ropts = RefineOptions { max_iters: opts.max_iters, ..RefineOptions::default() };
+            let ropts = LmOptions { patience: opts.lm_patience, ..LmOptions::default() };
             let results: Vec<Option<(DMatrix<f64>, Evaluation, u64)>> =
                 starts.par_iter().map(|(_, t0)| refine(&objective, t0, &ropts)).collect();
             let mut best: Option<(usize, DMatrix<f64>, Evaluation, u64)> = None;
@@ -347,7 +347,7 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
                 }
             }
             let (i, t, ev, iters) = best.ok_or(FitError::Numerical("every start diverged"))?;
-            notes.push(format!("best of {} starts: {} ({iters} L-BFGS iterations)", starts.len(), starts[i].0));
+            notes.push(format!("best of {} starts: {} ({iters} residual evaluations)", starts.len(), starts[i].0));
             if ev.cond > opts.max_cond * 1.05 {
                 return Err(FitError::IllConditioned { cond: ev.cond, max_cond: opts.max_cond });
             }
@@ -448,8 +448,8 @@ fn validate(lights: &SpectrumSet, materials: &SpectrumSet, opts: &FitOptions) ->
     if !(opts.max_cond > 1.0) {
         return Err(FitError::InvalidOption(format!("max_cond must be > 1, not {}", opts.max_cond)));
     }
-    if opts.max_iters == 0 {
-        return Err(FitError::InvalidOption("max_iters must be at least 1".into()));
+    if opts.lm_patience == 0 {
+        return Err(FitError::InvalidOption("lm_patience must be at least 1".into()));
     }
     Ok(())
 }
@@ -518,7 +518,7 @@ mod tests {
     fn direct_and_reduced_fits_agree_on_a_small_scene() {
         let l = set(&lights().columns(0, 2).into_owned(), SpectrumKind::Illuminant, "light");
         let s = set(&materials(40, 8), SpectrumKind::Reflectance, "mat");
-        let opts = FitOptions { second_bounce_pairs: 200, random_starts: 1, max_iters: 2000, ..FitOptions::default() };
+        let opts = FitOptions { second_bounce_pairs: 200, random_starts: 1, lm_patience: 50, ..FitOptions::default() };
         let r = fit_basis(&l, &s, 5, &opts).unwrap();
         let d = fit_basis(&l, &s, 5, &FitOptions { solver: Solver::Direct, ..opts.clone() }).unwrap();
         assert!((r.cost - d.cost).abs() < 1e-6 * r.cost, "reduced {} direct {}", r.cost, d.cost);

@@ -515,3 +515,29 @@ fn bad_spectra_are_errors_naming_the_spectrum() {
         Ok(f) => panic!("all-black materials fitted: rank {}", f.rank),
     }
 }
+
+#[test]
+fn zz_diag() {
+    let grid = Grid::default();
+    let cc = reflectances("colorchecker24.csv", &grid);
+    let obs = Observer::cie1931_2(&grid);
+    for names in [&["FL3.1", "FL3.8", "FL3.15"][..], &["FL3.15"][..], &["FL3.1"][..], &["LED-RGB1"][..], &["D65","A","F11"][..]] {
+        let l = lights(names, &grid);
+        for m in [3, 6, 9, 12] {
+            for bounces in [1u8, 2] {
+            let opts = FitOptions { bounces, ..FitOptions::default() };
+            let Ok(fit) = fit_basis(&l, &cc, m, &opts) else { println!("{names:?} m={m} failed"); continue };
+            let st = stats(delta_es(&fit, &l, &cc));
+            // projection error
+            let q = &fit.basis.q;
+            let mut pe = vec![];
+            for e in &l.spectra { let white = obs.signal_to_xyz(&e.values, &e.values);
+              for s in &cc.spectra { let ex: Vec<f64> = e.values.iter().zip(&s.values).map(|(a,b)| a*b).collect();
+                let v = DVector::from_column_slice(&ex); let p: Vec<f64> = (q * (q.transpose() * &v)).iter().copied().collect();
+                pe.push(delta_e_2000(xyz_to_lab(obs.signal_to_xyz(&ex, &e.values), white), xyz_to_lab(obs.signal_to_xyz(&p, &e.values), white))); } }
+            let sp = stats(pe);
+            println!("{names:?} m={m} b={bounces}: sharp max {:.3} p99 {:.3} | projection max {:.3} | cond {:.2} cost1 {:.3e}", st.max, st.p99, sp.max, fit.cond_t, fit.cost_one_bounce);
+            }
+        }
+    }
+}

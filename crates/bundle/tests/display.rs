@@ -5,12 +5,19 @@
 //! computed with:
 //!
 //! ```python
-//! wl = np.arange(400, 701, 5); cmfs = colour.MSDS_CMFS['CIE 1931 2 Degree Standard Observer']
+//! wl = np.arange(400, 701, 5)
+//! cmfs = colour.MSDS_CMFS['CIE 1931 2 Degree Standard Observer'].copy().align(
+//!     colour.SpectralShape(400, 700, 5))   # else sd_to_XYZ reshapes the sd to 1 nm
 //! sd = colour.SpectralDistribution(dict(zip(wl, values)))
 //! XYZ = colour.sd_to_XYZ(sd, cmfs, method='Integration') / 100
-//! colour.XYZ_to_RGB(XYZ, 'sRGB' | 'ITU-R BT.2020' | 'ACEScg', illuminant=white_xy,
-//!                   chromatic_adaptation_transform='Bradford')
+//! cs = colour.RGB_COLOURSPACES['sRGB' | 'ITU-R BT.2020' | 'ACEScg'].copy()
+//! cs.use_derived_matrix_RGB_to_XYZ = cs.use_derived_matrix_XYZ_to_RGB = True
+//! colour.XYZ_to_RGB(XYZ, cs, illuminant=white_xy, chromatic_adaptation_transform='Bradford')
 //! ```
+//!
+//! (The derived matrices: colour-science's sRGB otherwise uses the 4-decimal matrix of
+//! IEC 61966-2-1, which differs from the primaries-derived one by about 2e-4; sharp derives
+//! every matrix from primaries and white, SMPTE RP 177.)
 //!
 //! with `flat` = 1 at every sample and `ramp` = 0.2 + 0.6 i / 60, white_xy = (0.3127, 0.3290)
 //! for the D65 reference and the xy of `ramp` for the first-light reference.
@@ -79,15 +86,15 @@ fn xyz_and_rgb_matrices_match_colour_science_for_the_d65_reference() {
     let ramp = b.in_fit_light("ramp").unwrap().to_vec();
     // k = 1 / sum(y_bar): the equal-energy spectrum has Y = 1 exactly.
     assert!((b.coeffs_to(DisplaySpace::Xyz, &flat)[1] - 1.0).abs() < 1e-14);
-    let tol = 2e-6; // colour-science interpolates the 1 nm CMFs to 5 nm; values agree to ~1e-7.
-    assert_close(b.coeffs_to(DisplaySpace::Xyz, &flat), [1.00008004, 1.0, 1.00033067], tol, "flat XYZ");
-    assert_close(b.coeffs_to(DisplaySpace::SrgbLinear, &flat), [1.20489449, 0.94833618, 0.90905397], tol, "flat sRGB");
-    assert_close(b.coeffs_to(DisplaySpace::Rec2020, &flat), [1.10766774, 0.96551729, 0.9172853], tol, "flat Rec.2020");
-    assert_close(b.coeffs_to(DisplaySpace::Acescg, &flat), [1.10383349, 0.9657169, 0.91938184], tol, "flat ACEScg");
-    assert_close(b.coeffs_to(DisplaySpace::Xyz, &ramp), [0.54352594, 0.52036833, 0.30831368], tol, "ramp XYZ");
-    assert_close(b.coeffs_to(DisplaySpace::SrgbLinear, &ramp), [0.80771474, 0.46227966, 0.25000682], tol, "ramp sRGB");
-    assert_close(b.coeffs_to(DisplaySpace::Rec2020, &ramp), [0.66984834, 0.48366707, 0.27779453], tol, "ramp Rec.2020");
-    assert_close(b.coeffs_to(DisplaySpace::Acescg, &ramp), [0.66404074, 0.48360245, 0.28472577], tol, "ramp ACEScg");
+    let tol = 1e-7; // the references are printed to 8 decimals
+    assert_close(b.coeffs_to(DisplaySpace::Xyz, &flat), [0.99847889, 1.0, 0.9970675], tol, "flat XYZ");
+    assert_close(b.coeffs_to(DisplaySpace::SrgbLinear, &flat), [1.20150832, 0.94963138, 0.90544044], tol, "flat sRGB");
+    assert_close(b.coeffs_to(DisplaySpace::Rec2020, &flat), [1.10574591, 0.96653329, 0.91418281], tol, "flat Rec.2020");
+    assert_close(b.coeffs_to(DisplaySpace::Acescg, &flat), [1.10196274, 0.96671709, 0.91638605], tol, "flat ACEScg");
+    assert_close(b.coeffs_to(DisplaySpace::Xyz, &ramp), [0.54259591, 0.52024479, 0.30771148], tol, "ramp XYZ");
+    assert_close(b.coeffs_to(DisplaySpace::SrgbLinear, &ramp), [0.80529318, 0.46284166, 0.24930897], tol, "ramp sRGB");
+    assert_close(b.coeffs_to(DisplaySpace::Rec2020, &ramp), [0.66844832, 0.4840779, 0.27721607], tol, "ramp Rec.2020");
+    assert_close(b.coeffs_to(DisplaySpace::Acescg, &ramp), [0.66268074, 0.48400708, 0.28416764], tol, "ramp ACEScg");
 }
 
 #[test]
@@ -101,9 +108,9 @@ fn first_light_reference_makes_that_light_neutral_and_matches_colour_science() {
         let rgb = b.coeffs_to(space, &ramp);
         assert_close(rgb, [y, y, y], 1e-12, &format!("first light in {space}"));
     }
-    let tol = 2e-6;
-    assert_close(b.coeffs_to(DisplaySpace::SrgbLinear, &flat), [0.67185382, 1.05466426, 1.80055091], tol, "flat sRGB");
-    assert_close(b.coeffs_to(DisplaySpace::Acescg, &flat), [0.85537254, 1.0377795, 1.69546704], tol, "flat ACEScg");
+    let tol = 1e-7;
+    assert_close(b.coeffs_to(DisplaySpace::SrgbLinear, &flat), [0.67266862, 1.05452807, 1.79753856], tol, "flat sRGB");
+    assert_close(b.coeffs_to(DisplaySpace::Acescg, &flat), [0.85561447, 1.03771921, 1.69293721], tol, "flat ACEScg");
 }
 
 #[test]
@@ -112,10 +119,10 @@ fn no_adaptation_uses_the_plain_xyz_to_rgb_matrices() {
     assert_eq!(b.white().cat, "none");
     let flat = b.in_fit_light("flat").unwrap().to_vec();
     // sRGB and Rec.2020 have the D65 white, so no adaptation equals the D65 reference there.
-    assert_close(b.coeffs_to(DisplaySpace::SrgbLinear, &flat), [1.20489449, 0.94833618, 0.90905397], 2e-6, "flat sRGB");
+    assert_close(b.coeffs_to(DisplaySpace::SrgbLinear, &flat), [1.20150832, 0.94963138, 0.90544044], 1e-7, "flat sRGB");
     // ACEScg without adaptation: colour.XYZ_to_RGB(XYZ, 'ACEScg',
     // chromatic_adaptation_transform=None).
-    assert_close(b.coeffs_to(DisplaySpace::Acescg, &flat), [1.07984855, 0.9683775, 0.99216008], 2e-6, "flat ACEScg");
+    assert_close(b.coeffs_to(DisplaySpace::Acescg, &flat), [1.07799254, 0.96938544, 0.98891601], 1e-7, "flat ACEScg");
 }
 
 #[test]

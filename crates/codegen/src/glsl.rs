@@ -105,7 +105,7 @@ pub fn generate_glsl(
     let _ = writeln!(s, "    return SharpCoefficients({});", fields(&|j| format!("a.c{j} * k")));
     let _ = writeln!(s, "}}");
     s.push('\n');
-    let _ = writeln!(s, "// Linear {} colour of a colour signal: M times the coefficients.", comment_text(&input.space));
+    let _ = writeln!(s, "// Colour of a colour signal in {} (linear): M times the coefficients.", comment_text(&input.space));
     let _ = writeln!(s, "vec3 sharp_to_rgb(SharpCoefficients c) {{");
     let terms = (0..k).map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}")).collect::<Vec<_>>().join(" + ");
     let _ = writeln!(s, "    return {terms};");

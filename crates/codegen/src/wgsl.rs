@@ -82,7 +82,7 @@ pub fn generate_wgsl(input: &CodegenInput, with_tables: bool) -> Result<String, 
     let _ = writeln!(s, "    return SharpCoefficients({});", fields(&|j| format!("a.c{j} * k")));
     let _ = writeln!(s, "}}");
     s.push('\n');
-    let _ = writeln!(s, "// Linear {} colour of a colour signal: M times the coefficients.", comment_text(&input.space));
+    let _ = writeln!(s, "// Colour of a colour signal in {} (linear): M times the coefficients.", comment_text(&input.space));
     let _ = writeln!(s, "fn sharp_to_rgb(c: SharpCoefficients) -> vec3<f32> {{");
     let terms = (0..k).map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}")).collect::<Vec<_>>().join(" + ");
     let _ = writeln!(s, "    return {terms};");

@@ -73,7 +73,9 @@ impl Cat {
 pub fn cat_matrix(cat: Cat, from_white: Xyz, to_white: Xyz) -> Matrix3<f64> {
     let m = cat.response_matrix();
     // The published matrices are all well conditioned (det > 0.3), so the inverse exists.
-    let m_inv = m.try_inverse().expect("published CAT matrices are invertible");
+    let m_inv = m
+        .try_inverse()
+        .expect("published CAT matrices are invertible");
     let from = m * Vector3::from(from_white);
     let to = m * Vector3::from(to_white);
     let gain = Matrix3::from_diagonal(&to.component_div(&from));

@@ -39,12 +39,20 @@ const EPSILON: f64 = 216.0 / 24389.0;
 const KAPPA: f64 = 24389.0 / 27.0;
 
 fn f(t: f64) -> f64 {
-    if t > EPSILON { t.cbrt() } else { (KAPPA * t + 16.0) / 116.0 }
+    if t > EPSILON {
+        t.cbrt()
+    } else {
+        (KAPPA * t + 16.0) / 116.0
+    }
 }
 
 fn f_inverse(v: f64) -> f64 {
     let t = v * v * v;
-    if t > EPSILON { t } else { (116.0 * v - 16.0) / KAPPA }
+    if t > EPSILON {
+        t
+    } else {
+        (116.0 * v - 16.0) / KAPPA
+    }
 }
 
 /// XYZ to CIELAB relative to the reference `white` (CIE 15:2004 eqs. 8.1-8.4). XYZ and white
@@ -64,7 +72,11 @@ pub fn xyz_to_lab(xyz: Xyz, white: Xyz) -> Lab {
     let fx = f(xyz.x / white.x);
     let fy = f(xyz.y / white.y);
     let fz = f(xyz.z / white.z);
-    Lab { l: 116.0 * fy - 16.0, a: 500.0 * (fx - fy), b: 200.0 * (fy - fz) }
+    Lab {
+        l: 116.0 * fy - 16.0,
+        a: 500.0 * (fx - fy),
+        b: 200.0 * (fy - fz),
+    }
 }
 
 /// CIELAB to XYZ relative to the reference `white` (the inverse of [`xyz_to_lab`],
@@ -81,7 +93,11 @@ pub fn lab_to_xyz(lab: Lab, white: Xyz) -> Xyz {
     let fy = (lab.l + 16.0) / 116.0;
     let fx = fy + lab.a / 500.0;
     let fz = fy - lab.b / 200.0;
-    Xyz { x: white.x * f_inverse(fx), y: white.y * f_inverse(fy), z: white.z * f_inverse(fz) }
+    Xyz {
+        x: white.x * f_inverse(fx),
+        y: white.y * f_inverse(fy),
+        z: white.z * f_inverse(fz),
+    }
 }
 
 #[cfg(test)]
@@ -101,12 +117,32 @@ mod tests {
         let d65 = xy_to_xyz([0.3127, 0.3290], 1.0);
         let a = xy_to_xyz([0.44757, 0.40745], 1.0);
         let cases = [
-            ([0.2, 0.3, 0.4], d65, [61.65422220953167, -37.31986864758225, -9.343090335101522]),
-            ([0.9, 0.05, 0.01], d65, [26.73476538422849, 306.7894042577286, 31.8000173741629]),
+            (
+                [0.2, 0.3, 0.4],
+                d65,
+                [61.65422220953167, -37.31986864758225, -9.343090335101522],
+            ),
+            (
+                [0.9, 0.05, 0.01],
+                d65,
+                [26.73476538422849, 306.7894042577286, 31.8000173741629],
+            ),
             // Every component below (6/29)^3: the linear segment.
-            ([0.001, 0.002, 0.0005], d65, [1.8065925925925939, -3.6905624844543876, 2.3997896445147324]),
-            ([0.5, 0.5, 0.5], d65, [76.06926101415557, 6.779030762982419, 4.450609201056954]),
-            ([0.2, 0.3, 0.4], a, [61.65422220953167, -51.32651886459777, -74.06970355361995]),
+            (
+                [0.001, 0.002, 0.0005],
+                d65,
+                [1.8065925925925939, -3.6905624844543876, 2.3997896445147324],
+            ),
+            (
+                [0.5, 0.5, 0.5],
+                d65,
+                [76.06926101415557, 6.779030762982419, 4.450609201056954],
+            ),
+            (
+                [0.2, 0.3, 0.4],
+                a,
+                [61.65422220953167, -51.32651886459777, -74.06970355361995],
+            ),
         ];
         for (xyz, white, want) in cases {
             close(xyz_to_lab(Xyz::from(xyz), white), want, 1e-10);

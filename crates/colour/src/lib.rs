@@ -26,18 +26,22 @@ pub mod spectrum_colour;
 pub mod transfer;
 pub mod xyz;
 
-pub use adaptation::{adapt, cat_matrix, Cat};
-pub use delta_e::{delta_e_2000, delta_e_2000_parametric, delta_e_76};
-pub use lab::{lab_to_xyz, xyz_to_lab, Lab};
-pub use observer::{Observer, UnknownObserver, OBSERVER_NAMES};
-pub use renderer_rgb::{albedo_rgb, emission_rgb, signal_rgb, RendererRgb};
+pub use adaptation::{Cat, adapt, cat_matrix};
+pub use delta_e::{delta_e_76, delta_e_2000, delta_e_2000_parametric};
+pub use lab::{Lab, lab_to_xyz, xyz_to_lab};
+pub use observer::{OBSERVER_NAMES, Observer, UnknownObserver};
+pub use renderer_rgb::{RendererRgb, albedo_rgb, emission_rgb, signal_rgb};
 pub use rgb_space::RgbSpace;
-pub use spectrum_colour::{light_colours, reflectance_colours, SpectrumColour, SpectrumColourError};
+pub use spectrum_colour::{
+    SpectrumColour, SpectrumColourError, light_colours, reflectance_colours,
+};
 pub use transfer::{srgb_decode, srgb_encode};
-pub use xyz::{xy_to_xyz, xyy_to_xyz, xyz_to_xy, xyz_to_xyy, Xyy, Xyz, BLACK_CHROMATICITY};
+pub use xyz::{BLACK_CHROMATICITY, Xyy, Xyz, xy_to_xyz, xyy_to_xyz, xyz_to_xy, xyz_to_xyy};
 
 /// CIE D65 from the bundled library on `grid` (constant extension beyond its 300-780 nm table).
 fn bundled_d65(grid: &sharp_spectra::Grid) -> Vec<f64> {
     // Embedded data, tested by sharp-spectra: failing here is a broken build, not user input.
-    sharp_spectra::library::illuminant("D65", grid).expect("bundled D65 is readable").values
+    sharp_spectra::library::illuminant("D65", grid)
+        .expect("bundled D65 is readable")
+        .values
 }

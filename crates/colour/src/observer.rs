@@ -74,7 +74,10 @@ impl Observer {
     /// by linear interpolation, zero outside the tables' range.
     pub fn from_tables(name: &str, grid: &Grid, tables: &[TabulatedSpectrum; 3]) -> Observer {
         let sample = |t: &TabulatedSpectrum| -> Vec<f64> {
-            grid.wavelengths().into_iter().map(|nm| interpolate_linear(t, nm)).collect()
+            grid.wavelengths()
+                .into_iter()
+                .map(|nm| interpolate_linear(t, nm))
+                .collect()
         };
         Observer {
             name: name.to_string(),
@@ -98,7 +101,14 @@ impl Observer {
     }
 
     fn check_len(&self, what: &str, len: usize) {
-        assert_eq!(len, self.grid.len(), "{what} has {len} samples but observer {} is on grid {} ({} samples)", self.name, self.grid, self.grid.len());
+        assert_eq!(
+            len,
+            self.grid.len(),
+            "{what} has {len} samples but observer {} is on grid {} ({} samples)",
+            self.name,
+            self.grid,
+            self.grid.len()
+        );
     }
 
     /// XYZ of a reflectance (or transmittance) factor `refl` under the light `illum`, both on
@@ -121,7 +131,8 @@ impl Observer {
         self.check_len("reflectance", refl.len());
         self.check_len("illuminant", illum.len());
         let k = 100.0 / self.weighted_sums(illum.iter().copied()).y;
-        self.weighted_sums(refl.iter().zip(illum).map(|(r, e)| r * e)).scale(k)
+        self.weighted_sums(refl.iter().zip(illum).map(|(r, e)| r * e))
+            .scale(k)
     }
 
     /// XYZ of the perfect diffuser under `illum` (the reference white of CIELAB), Y = 100.
@@ -186,7 +197,11 @@ mod tests {
     use super::*;
 
     fn tab(w: &[f64], v: &[f64]) -> TabulatedSpectrum {
-        TabulatedSpectrum { name: "t".into(), wavelengths_nm: w.to_vec(), values: v.to_vec() }
+        TabulatedSpectrum {
+            name: "t".into(),
+            wavelengths_nm: w.to_vec(),
+            values: v.to_vec(),
+        }
     }
 
     #[test]

@@ -53,13 +53,22 @@ impl RendererRgb {
     pub fn new(observer: &Observer, space: &RgbSpace) -> RendererRgb {
         let d65 = crate::bundled_d65(&observer.grid);
         // D65 has positive RGB in every bundled space, so this cannot fail for them.
-        RendererRgb::with_white(observer, space, &d65).expect("D65 is a valid white in every bundled RGB space")
+        RendererRgb::with_white(observer, space, &d65)
+            .expect("D65 is a valid white in every bundled RGB space")
     }
 
     /// The convention with `white_light` (on the observer's grid) in place of D65.
-    pub fn with_white(observer: &Observer, space: &RgbSpace, white_light: &[f64]) -> Result<RendererRgb, BadWhite> {
+    pub fn with_white(
+        observer: &Observer,
+        space: &RgbSpace,
+        white_light: &[f64],
+    ) -> Result<RendererRgb, BadWhite> {
         let n = observer.grid.len();
-        assert_eq!(white_light.len(), n, "white light must have one value per grid sample");
+        assert_eq!(
+            white_light.len(),
+            n,
+            "white light must have one value per grid sample"
+        );
         let m: Matrix3<f64> = space.xyz_to_rgb_matrix();
         // Row i of cmf_rgb is the "RGB matching function" of channel i: M applied to x̄ȳz̄.
         let cmf_rgb = DMatrix::from_fn(3, n, |r, c| {
@@ -71,10 +80,16 @@ impl RendererRgb {
         let white = &cmf_rgb * nalgebra::DVector::from_column_slice(white_light);
         let rgb = [white[0], white[1], white[2]];
         if !rgb.iter().all(|c| c.is_finite() && *c > 0.0) {
-            return Err(BadWhite { rgb, space: space.name.clone() });
+            return Err(BadWhite {
+                rgb,
+                space: space.name.clone(),
+            });
         }
         let albedo_map = DMatrix::from_fn(3, n, |r, c| cmf_rgb[(r, c)] * white_light[c] / rgb[r]);
-        Ok(RendererRgb { albedo_map, emission_map })
+        Ok(RendererRgb {
+            albedo_map,
+            emission_map,
+        })
     }
 
     /// Linear RGB albedo of reflectance `refl` (perfect diffuser = (1, 1, 1)).
@@ -104,7 +119,13 @@ impl RendererRgb {
 }
 
 fn apply(map: &DMatrix<f64>, v: &[f64]) -> [f64; 3] {
-    assert_eq!(v.len(), map.ncols(), "spectrum has {} samples, convention expects {}", v.len(), map.ncols());
+    assert_eq!(
+        v.len(),
+        map.ncols(),
+        "spectrum has {} samples, convention expects {}",
+        v.len(),
+        map.ncols()
+    );
     let mut out = [0.0; 3];
     for (r, o) in out.iter_mut().enumerate() {
         *o = (0..v.len()).map(|c| map[(r, c)] * v[c]).sum();
@@ -120,7 +141,9 @@ pub fn albedo_rgb(observer: &Observer, space: &RgbSpace, refl: &[f64]) -> [f64; 
 
 /// Emission RGB of light `spd`: linear RGB of XYZ with k = 1 / Σ ȳ.
 pub fn emission_rgb(observer: &Observer, space: &RgbSpace, spd: &[f64]) -> [f64; 3] {
-    let xyz: Xyz = observer.integrate(spd).scale(1.0 / observer.y_bar.iter().sum::<f64>());
+    let xyz: Xyz = observer
+        .integrate(spd)
+        .scale(1.0 / observer.y_bar.iter().sum::<f64>());
     space.xyz_to_rgb(xyz)
 }
 

@@ -1,7 +1,7 @@
 //! Linear RGB colour spaces defined by their primaries and white point, with the RGB<->XYZ
 //! matrices derived by the normalised primary matrix method of SMPTE RP 177-1993 §3.3.
 
-use crate::{xy_to_xyz, Xyz};
+use crate::{Xyz, xy_to_xyz};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -81,16 +81,25 @@ impl RgbSpace {
     /// ```
     pub fn rgb_to_xyz_matrix(&self) -> Matrix3<f64> {
         let col = |xy: [f64; 2]| Vector3::new(xy[0], xy[1], 1.0 - xy[0] - xy[1]);
-        let p = Matrix3::from_columns(&[col(self.primaries[0]), col(self.primaries[1]), col(self.primaries[2])]);
+        let p = Matrix3::from_columns(&[
+            col(self.primaries[0]),
+            col(self.primaries[1]),
+            col(self.primaries[2]),
+        ]);
         let w = Vector3::from(self.white_xyz());
         // Three distinct, non-collinear primaries make P invertible; the bundled spaces are.
-        let c = p.try_inverse().expect("RGB primaries must not be collinear") * w;
+        let c = p
+            .try_inverse()
+            .expect("RGB primaries must not be collinear")
+            * w;
         p * Matrix3::from_diagonal(&c)
     }
 
     /// XYZ (white at Y = 1) to linear RGB: the inverse of [`RgbSpace::rgb_to_xyz_matrix`].
     pub fn xyz_to_rgb_matrix(&self) -> Matrix3<f64> {
-        self.rgb_to_xyz_matrix().try_inverse().expect("RGB primaries must not be collinear")
+        self.rgb_to_xyz_matrix()
+            .try_inverse()
+            .expect("RGB primaries must not be collinear")
     }
 
     /// Linear RGB of `xyz` (on the Y = 1 scale).

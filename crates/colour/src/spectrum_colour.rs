@@ -4,7 +4,7 @@
 //! with their own Y normalised to 100 and CIELAB relative to a reference white (the
 //! equal-energy illuminant E unless another is given).
 
-use crate::{xyz_to_lab, xyz_to_xy, Lab, Observer, Xyz};
+use crate::{Lab, Observer, Xyz, xyz_to_lab, xyz_to_xy};
 use sharp_spectra::{Grid, SampledSpectrum, SpectrumSet};
 
 /// XYZ, chromaticity and CIELAB of one named spectrum.
@@ -34,7 +34,9 @@ pub enum SpectrumColourError {
         expected: Grid,
     },
     /// A light (or illuminant) has no luminance on the grid, so nothing can be normalised to it.
-    #[error("'{name}' has zero (or non-finite) luminance Σ S ȳ on grid {grid}: it cannot serve as a light or white")]
+    #[error(
+        "'{name}' has zero (or non-finite) luminance Σ S ȳ on grid {grid}: it cannot serve as a light or white"
+    )]
     NoLuminance {
         /// The light.
         name: String,
@@ -51,7 +53,11 @@ pub enum SpectrumColourError {
 
 fn check_grid(obs: &Observer, s: &SampledSpectrum) -> Result<(), SpectrumColourError> {
     if s.grid != obs.grid || s.values.len() != obs.grid.len() {
-        return Err(SpectrumColourError::GridMismatch { name: s.name.clone(), found: s.grid, expected: obs.grid });
+        return Err(SpectrumColourError::GridMismatch {
+            name: s.name.clone(),
+            found: s.grid,
+            expected: obs.grid,
+        });
     }
     Ok(())
 }
@@ -61,7 +67,10 @@ pub fn white_of(obs: &Observer, light: &SampledSpectrum) -> Result<Xyz, Spectrum
     check_grid(obs, light)?;
     let raw = obs.integrate(&light.values);
     if !(raw.y.is_finite() && raw.y > 0.0 && raw.is_finite()) {
-        return Err(SpectrumColourError::NoLuminance { name: light.name.clone(), grid: obs.grid });
+        return Err(SpectrumColourError::NoLuminance {
+            name: light.name.clone(),
+            grid: obs.grid,
+        });
     }
     Ok(raw.scale(100.0 / raw.y))
 }
@@ -69,11 +78,20 @@ pub fn white_of(obs: &Observer, light: &SampledSpectrum) -> Result<Xyz, Spectrum
 fn colour(name: &str, xyz: Xyz, white: Xyz) -> Result<SpectrumColour, SpectrumColourError> {
     let lab = xyz_to_lab(xyz, white);
     let xy = xyz_to_xy(xyz);
-    let finite = xyz.is_finite() && xy.iter().all(|v| v.is_finite()) && lab.to_array().iter().all(|v| v.is_finite());
+    let finite = xyz.is_finite()
+        && xy.iter().all(|v| v.is_finite())
+        && lab.to_array().iter().all(|v| v.is_finite());
     if !finite {
-        return Err(SpectrumColourError::NotFinite { name: name.to_string() });
+        return Err(SpectrumColourError::NotFinite {
+            name: name.to_string(),
+        });
     }
-    Ok(SpectrumColour { name: name.to_string(), xyz, xy, lab })
+    Ok(SpectrumColour {
+        name: name.to_string(),
+        xyz,
+        xy,
+        lab,
+    })
 }
 
 /// The colour of every reflectance in `set` under `illuminant`, in set order: XYZ with the
@@ -100,7 +118,11 @@ pub fn reflectance_colours(
         .iter()
         .map(|s| {
             check_grid(obs, s)?;
-            colour(&s.name, obs.reflectance_to_xyz(&s.values, &illuminant.values), white)
+            colour(
+                &s.name,
+                obs.reflectance_to_xyz(&s.values, &illuminant.values),
+                white,
+            )
         })
         .collect()
 }
@@ -116,5 +138,8 @@ pub fn light_colours(
 ) -> Result<Vec<SpectrumColour>, SpectrumColourError> {
     let equal_energy = SampledSpectrum::constant("E", obs.grid, 1.0);
     let white = white_of(obs, reference.unwrap_or(&equal_energy))?;
-    set.spectra.iter().map(|s| colour(&s.name, white_of(obs, s)?, white)).collect()
+    set.spectra
+        .iter()
+        .map(|s| colour(&s.name, white_of(obs, s)?, white))
+        .collect()
 }

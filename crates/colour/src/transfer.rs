@@ -37,7 +37,11 @@ mod tests {
     #[test]
     fn matches_colour_science_eotf_inverse_srgb() {
         // colour.models.eotf_inverse_sRGB / eotf_sRGB, colour-science 0.4.7.
-        let cases = [(0.001, 0.01292), (0.18, 0.46135612950044164), (0.5, 0.7353569830524495)];
+        let cases = [
+            (0.001, 0.01292),
+            (0.18, 0.46135612950044164),
+            (0.5, 0.7353569830524495),
+        ];
         for (l, v) in cases {
             assert!((srgb_encode(l) - v).abs() < 1e-12, "{l}");
             assert!((srgb_decode(v) - l).abs() < 1e-12, "{v}");

@@ -111,7 +111,11 @@ pub fn xyy_to_xyz(xyy: Xyy) -> Xyz {
 
 /// The XYZ of chromaticity `[x, y]` at luminance `big_y` (a white point from its xy).
 pub fn xy_to_xyz(xy: [f64; 2], big_y: f64) -> Xyz {
-    xyy_to_xyz(Xyy { x: xy[0], y: xy[1], big_y })
+    xyy_to_xyz(Xyy {
+        x: xy[0],
+        y: xy[1],
+        big_y,
+    })
 }
 
 #[cfg(test)]

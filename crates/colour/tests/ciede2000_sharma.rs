@@ -1,7 +1,7 @@
 //! CIEDE2000 against the 34 pairs of Table 1 of Sharma, Wu & Dalal, Color Res. Appl. 30(1),
 //! 2005, which straddle every branch of the hue-averaging and rotation terms.
 
-use sharp_colour::{delta_e_2000, Lab};
+use sharp_colour::{Lab, delta_e_2000};
 
 const TABLE: &str = include_str!("data/sharma2005_table1.csv");
 
@@ -13,10 +13,24 @@ fn pairs() -> Vec<(usize, Lab, Lab, f64)> {
         }
         let v: Vec<f64> = line
             .split(',')
-            .map(|c| c.trim().parse().unwrap_or_else(|_| panic!("line {}: bad number", i + 1)))
+            .map(|c| {
+                c.trim()
+                    .parse()
+                    .unwrap_or_else(|_| panic!("line {}: bad number", i + 1))
+            })
             .collect();
-        assert_eq!(v.len(), 8, "line {}: want pair,L1,a1,b1,L2,a2,b2,dE00", i + 1);
-        rows.push((v[0] as usize, Lab::new(v[1], v[2], v[3]), Lab::new(v[4], v[5], v[6]), v[7]));
+        assert_eq!(
+            v.len(),
+            8,
+            "line {}: want pair,L1,a1,b1,L2,a2,b2,dE00",
+            i + 1
+        );
+        rows.push((
+            v[0] as usize,
+            Lab::new(v[1], v[2], v[3]),
+            Lab::new(v[4], v[5], v[6]),
+            v[7],
+        ));
     }
     rows
 }
@@ -28,7 +42,13 @@ fn all_34_pairs_match_to_1e_4_in_both_orders() {
     for (pair, a, b, want) in rows {
         let ab = delta_e_2000(a, b);
         let ba = delta_e_2000(b, a);
-        assert!((ab - want).abs() < 1e-4, "pair {pair}: {ab} vs published {want}");
-        assert!((ba - want).abs() < 1e-4, "pair {pair} reversed: {ba} vs published {want}");
+        assert!(
+            (ab - want).abs() < 1e-4,
+            "pair {pair}: {ab} vs published {want}"
+        );
+        assert!(
+            (ba - want).abs() < 1e-4,
+            "pair {pair} reversed: {ba} vs published {want}"
+        );
     }
 }

@@ -1,7 +1,7 @@
 //! Property tests: CIELAB round trip and CIEDE2000 symmetry over wide random inputs.
 
 use proptest::prelude::*;
-use sharp_colour::{delta_e_2000, delta_e_76, lab_to_xyz, xyz_to_lab, Lab, Xyz};
+use sharp_colour::{Lab, Xyz, delta_e_76, delta_e_2000, lab_to_xyz, xyz_to_lab};
 
 fn white() -> impl Strategy<Value = Xyz> {
     (50.0..150.0f64, 50.0..150.0f64, 20.0..150.0f64).prop_map(|(x, y, z)| Xyz::new(x, y, z))

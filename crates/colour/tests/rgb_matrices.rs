@@ -13,7 +13,12 @@ fn assert_matrix(got: nalgebra::Matrix3<f64>, want: M, tol: f64, what: &str) {
     for r in 0..3 {
         for c in 0..3 {
             let d = (got[(r, c)] - want[r][c]).abs();
-            assert!(d <= tol, "{what} [{r}][{c}]: {} vs {} (diff {d:e}, tol {tol:e})", got[(r, c)], want[r][c]);
+            assert!(
+                d <= tol,
+                "{what} [{r}][{c}]: {} vs {} (diff {d:e}, tol {tol:e})",
+                got[(r, c)],
+                want[r][c]
+            );
         }
     }
 }
@@ -32,7 +37,11 @@ fn srgb_matches_colour_science_derived_matrix() {
     let inv: M = [
         [3.240969941904522, -1.537383177570094, -0.49861076029300344],
         [-0.9692436362808798, 1.8759675015077206, 0.04155505740717563],
-        [0.05563007969699364, -0.20397695888897655, 1.0569715142428786],
+        [
+            0.05563007969699364,
+            -0.20397695888897655,
+            1.0569715142428786,
+        ],
     ];
     assert_matrix(s.xyz_to_rgb_matrix(), inv, 1e-12, "sRGB XYZ->RGB");
 }
@@ -42,24 +51,62 @@ fn srgb_agrees_with_the_iec_published_matrix_to_its_four_decimals() {
     // colour.RGB_COLOURSPACES['sRGB'].matrix_RGB_to_XYZ / matrix_XYZ_to_RGB: colour-science
     // stores IEC 61966-2-1's matrices rounded to four decimals, so they can agree only to the
     // rounding (5e-5) plus the inverse's amplification of it.
-    let published: M = [[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]];
-    assert_matrix(RgbSpace::srgb().rgb_to_xyz_matrix(), published, 5e-5, "sRGB vs IEC");
-    let published_inv: M = [[3.2406, -1.5372, -0.4986], [-0.9689, 1.8758, 0.0415], [0.0557, -0.204, 1.057]];
-    assert_matrix(RgbSpace::srgb().xyz_to_rgb_matrix(), published_inv, 5e-4, "sRGB inv vs IEC");
+    let published: M = [
+        [0.4124, 0.3576, 0.1805],
+        [0.2126, 0.7152, 0.0722],
+        [0.0193, 0.1192, 0.9505],
+    ];
+    assert_matrix(
+        RgbSpace::srgb().rgb_to_xyz_matrix(),
+        published,
+        5e-5,
+        "sRGB vs IEC",
+    );
+    let published_inv: M = [
+        [3.2406, -1.5372, -0.4986],
+        [-0.9689, 1.8758, 0.0415],
+        [0.0557, -0.204, 1.057],
+    ];
+    assert_matrix(
+        RgbSpace::srgb().xyz_to_rgb_matrix(),
+        published_inv,
+        5e-4,
+        "sRGB inv vs IEC",
+    );
 }
 
 #[test]
 fn rec2020_matches_colour_science() {
     // colour.RGB_COLOURSPACES['ITU-R BT.2020'].matrix_RGB_to_XYZ / matrix_XYZ_to_RGB.
     let npm: M = [
-        [6.36958048301291213e-01, 1.44616903586208406e-01, 1.68880975164172081e-01],
-        [2.62700212011266976e-01, 6.77998071518871148e-01, 5.93017164698619523e-02],
-        [4.99410657446607422e-17, 2.80726930490874452e-02, 1.06098505771079088e+00],
+        [
+            6.36958048301291213e-01,
+            1.44616903586208406e-01,
+            1.68880975164172081e-01,
+        ],
+        [
+            2.62700212011266976e-01,
+            6.77998071518871148e-01,
+            5.93017164698619523e-02,
+        ],
+        [
+            4.99410657446607422e-17,
+            2.80726930490874452e-02,
+            1.06098505771079088e+00,
+        ],
     ];
     let inv: M = [
-        [1.7166511879712678, -0.35567078377639244, -0.2533662813736598],
+        [
+            1.7166511879712678,
+            -0.35567078377639244,
+            -0.2533662813736598,
+        ],
         [-0.6666843518324888, 1.6164812366349386, 0.01576854581391112],
-        [0.01763985744531079, -0.04277061325780853, 0.9421031212354739],
+        [
+            0.01763985744531079,
+            -0.04277061325780853,
+            0.9421031212354739,
+        ],
     ];
     let s = RgbSpace::rec2020();
     assert_matrix(s.rgb_to_xyz_matrix(), npm, 1e-12, "Rec.2020 RGB->XYZ");
@@ -75,9 +122,17 @@ fn acescg_matches_colour_science() {
         [-0.00557464949039411, 0.00406073352898282, 1.010339100312997],
     ];
     let inv: M = [
-        [1.6410233796943254, -0.3248032941847899, -0.23642469523761217],
+        [
+            1.6410233796943254,
+            -0.3248032941847899,
+            -0.23642469523761217,
+        ],
         [-0.663662858722983, 1.615331591657338, 0.01675634768553014],
-        [0.01172189432837538, -0.00828444199623741, 0.9883948585390218],
+        [
+            0.01172189432837538,
+            -0.00828444199623741,
+            0.9883948585390218,
+        ],
     ];
     let s = RgbSpace::acescg();
     assert_matrix(s.rgb_to_xyz_matrix(), npm, 1e-12, "ACEScg RGB->XYZ");
@@ -89,6 +144,9 @@ fn white_maps_to_unit_rgb_in_every_space() {
     for name in RgbSpace::names() {
         let s = RgbSpace::by_name(name).unwrap();
         let rgb = s.xyz_to_rgb(s.white_xyz());
-        assert!(rgb.iter().all(|v| (v - 1.0).abs() < 1e-12), "{name}: {rgb:?}");
+        assert!(
+            rgb.iter().all(|v| (v - 1.0).abs() < 1e-12),
+            "{name}: {rgb:?}"
+        );
     }
 }

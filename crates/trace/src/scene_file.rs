@@ -145,6 +145,8 @@ pub struct LoadOptions {
 pub struct LoadedScene {
     /// Name (file stem if the file has none).
     pub name: String,
+    /// The grid every spectrum is sampled on.
+    pub scene_grid: Grid,
     /// The renderable scene.
     pub scene: Scene,
     /// Every spectrum the scene references.
@@ -236,23 +238,23 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
             Some(other) => return Err(scene_err(path, format!("material '{name}': emission must be \"light\", not '{other}'"))),
         };
         let (surface, rr_albedo) = if let Some(r) = &m.reflectance {
-            let values = match r {
+            let (spectrum_name, values) = match r {
                 ReflectanceSpec::Constant(c) => {
                     if !(0.0..=1.0).contains(c) {
                         return Err(scene_err(path, format!("material '{name}': reflectance {c} is outside [0, 1]")));
                     }
-                    vec![*c; grid.len()]
+                    (format!("constant {c}"), vec![*c; grid.len()])
                 }
                 ReflectanceSpec::Named { set, name: sname } => {
                     let all = load_set(set, &mut warnings)?;
                     all.iter()
                         .find(|s| s.name.eq_ignore_ascii_case(sname))
-                        .map(|s| s.values.clone())
+                        .map(|s| (s.name.clone(), s.values.clone()))
                         .ok_or_else(|| scene_err(path, format!("material '{name}': no spectrum '{sname}' in '{set}'")))?
                 }
             };
             let id = table.push(name.clone(), Kind::Reflectance, &values);
-            base_reflectances.push(NamedSpectrum { name: name.clone(), values: values.clone() });
+            base_reflectances.push(NamedSpectrum { name: spectrum_name, values: values.clone() });
             (Surface::Diffuse { albedo: id }, rr_albedo(&values))
         } else if let Some(t) = &m.texture {
             let mut chips = Vec::new();
@@ -326,6 +328,7 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
     base_reflectances.retain(|s| seen.insert(s.name.clone()));
     Ok(LoadedScene {
         name: file.name.clone().unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()),
+        scene_grid: *grid,
         scene,
         spectra: table,
         light: NamedSpectrum { name: choice, values: light },

@@ -1,11 +1,21 @@
-//! Nonlinear refinement of T: L-BFGS with a More-Thuente line search (argmin) on the
-//! objective, T flattened column-major into m^2 parameters.
+//! Nonlinear refinement of T, with T flattened column-major into m^2 parameters:
+//!
+//! - [`refine`]: Levenberg-Marquardt (the `levenberg-marquardt` crate, a port of MINPACK's
+//!   `lmder`) on the residual vector and Jacobian of [`Objective::residuals`]. The objective
+//!   is a small-residual nonlinear least-squares problem whose Hessian is badly conditioned,
+//!   where Gauss-Newton steps converge in tens of iterations and quasi-Newton methods need
+//!   thousands; this is the solver `fit_basis` uses.
+//! - [`refine_lbfgs`]: L-BFGS with a More-Thuente line search (argmin) on cost and
+//!   gradient, kept as an independent check of the gradient path.
 
 use super::objective::{Evaluation, Objective};
 use argmin::core::{CostFunction, Error, Executor, Gradient, State};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
 use nalgebra::{DMatrix, DVector};
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::storage::Owned;
+use nalgebra::Dyn;
 use std::cell::RefCell;
 
 /// Settings of one L-BFGS run.
@@ -77,9 +87,9 @@ impl Gradient for Problem<'_> {
     }
 }
 
-/// Minimise `objective` from `start` with L-BFGS. Returns the best T visited, its
+/// Minimise `objective` from `start` with L-BFGS (argmin). Returns the best T visited, its
 /// evaluation and the iterations run; `None` if the start itself is singular.
-pub fn refine(objective: &Objective, start: &DMatrix<f64>, opts: &RefineOptions) -> Option<(DMatrix<f64>, Evaluation, u64)> {
+pub fn refine_lbfgs(objective: &Objective, start: &DMatrix<f64>, opts: &RefineOptions) -> Option<(DMatrix<f64>, Evaluation, u64)> {
     let (start_eval, _) = objective.evaluate(start, false)?;
     let best = RefCell::new(None);
     let problem = Problem { objective, best: &best };
@@ -104,4 +114,85 @@ pub fn refine(objective: &Objective, start: &DMatrix<f64>, opts: &RefineOptions)
     let t = DMatrix::from_column_slice(objective.m, objective.m, best.as_slice());
     let (eval, _) = objective.evaluate(&t, false)?;
     Some((t, eval, iters))
+}
+
+/// Settings of one Levenberg-Marquardt run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LmOptions {
+    /// Cap on residual evaluations, in units of (m^2 + 1) (MINPACK's "patience").
+    pub patience: usize,
+    /// Relative tolerance on the cost reduction and the step (ftol = xtol).
+    pub tol: f64,
+}
+
+impl Default for LmOptions {
+    fn default() -> Self {
+        LmOptions { patience: 8, tol: 1e-12 }
+    }
+}
+
+/// Residual value used where T is singular: the step is rejected and the trust region
+/// shrinks, instead of ending the run.
+const SINGULAR_RESIDUAL: f64 = 1e3;
+
+struct LmProblem<'a> {
+    objective: &'a Objective,
+    params: DVector<f64>,
+    best: &'a RefCell<Option<(f64, DVector<f64>)>>,
+}
+
+impl LmProblem<'_> {
+    fn matrix(&self) -> DMatrix<f64> {
+        DMatrix::from_column_slice(self.objective.m, self.objective.m, self.params.as_slice())
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, Dyn> for LmProblem<'_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.params.copy_from(x);
+    }
+
+    fn params(&self) -> DVector<f64> {
+        self.params.clone()
+    }
+
+    fn residuals(&self) -> Option<DVector<f64>> {
+        match self.objective.residuals(&self.matrix(), false) {
+            Some((r, _)) => {
+                let cost = r.norm_squared();
+                let mut best = self.best.borrow_mut();
+                if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+                    *best = Some((cost, self.params.clone()));
+                }
+                Some(r)
+            }
+            None => Some(DVector::from_element(self.objective.residual_count(), SINGULAR_RESIDUAL)),
+        }
+    }
+
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        self.objective.residuals(&self.matrix(), true).and_then(|(_, j)| j)
+    }
+}
+
+/// Minimise `objective` from `start` with Levenberg-Marquardt. Returns the best T visited,
+/// its evaluation and the number of residual evaluations; `None` if the start is singular.
+pub fn refine(objective: &Objective, start: &DMatrix<f64>, opts: &LmOptions) -> Option<(DMatrix<f64>, Evaluation, u64)> {
+    objective.evaluate(start, false)?;
+    let best = RefCell::new(None);
+    let problem = LmProblem { objective, params: DVector::from_column_slice(start.as_slice()), best: &best };
+    let (_, report) = LevenbergMarquardt::new()
+        .with_ftol(opts.tol)
+        .with_xtol(opts.tol)
+        .with_gtol(0.0)
+        .with_patience(opts.patience)
+        .minimize(problem);
+    let (_, params) = best.into_inner()?;
+    let t = DMatrix::from_column_slice(objective.m, objective.m, params.as_slice());
+    let (eval, _) = objective.evaluate(&t, false)?;
+    Some((t, eval, report.number_of_evaluations as u64))
 }

@@ -5,7 +5,7 @@ use super::direct::direct_objective;
 use super::drew_finlayson::df_directions;
 use super::objective::Objective;
 use super::reduced::reduced_objective;
-use super::refine::{refine, RefineOptions};
+use super::refine::{refine, refine_lbfgs, LmOptions, RefineOptions};
 use super::starts::{box_directions, equal_bands, scale_columns};
 use super::test_data::{lights, materials, N};
 use super::FitData;
@@ -138,12 +138,44 @@ fn reduced_and_direct_reach_the_same_minimum_from_the_same_start() {
     let direct = direct_objective(&data(&st, 100.0));
     let reduced = reduced_objective(&data(&st, 100.0));
     let start = box_start(&direct, &st.q);
-    let opts = RefineOptions { max_iters: 3000, ..RefineOptions::default() };
-    let (_, d, _) = refine(&direct, &start, &opts).unwrap();
-    let (_, r, _) = refine(&reduced, &start, &opts).unwrap();
     let s0 = direct.evaluate(&start, false).unwrap().0.total;
+    let lm = LmOptions { patience: 50, ..LmOptions::default() };
+    let (_, d, _) = refine(&direct, &start, &lm).unwrap();
+    let (_, r, _) = refine(&reduced, &start, &lm).unwrap();
     assert!(d.total < 0.5 * s0, "the solve should improve on the start: {s0} -> {}", d.total);
-    assert!(rel(d.total, r.total) < 1e-6, "direct {} vs reduced {}", d.total, r.total);
+    assert!(rel(d.total, r.total) < 1e-6, "LM: direct {} vs reduced {}", d.total, r.total);
+    // L-BFGS on the gradient path reaches the same minimum (looser: first-order method)
+    let opts = RefineOptions { max_iters: 5000, ..RefineOptions::default() };
+    let (_, dl, _) = refine_lbfgs(&direct, &start, &opts).unwrap();
+    let (_, rl, _) = refine_lbfgs(&reduced, &start, &opts).unwrap();
+    assert!(rel(dl.total, rl.total) < 1e-4, "L-BFGS: direct {} vs reduced {}", dl.total, rl.total);
+    assert!(rel(dl.total, d.total) < 1e-3, "L-BFGS {} vs LM {}", dl.total, d.total);
+}
+
+#[test]
+fn jacobian_matches_finite_differences_and_residuals_match_the_cost() {
+    let st = setup(4, 20, &[0, 2], Some(SecondBouncePairs::Sampled(sample_pairs(20, 40, 3))));
+    for max_cond in [1e6, 1.3] {
+        for obj in [direct_objective(&data(&st, max_cond)), reduced_objective(&data(&st, max_cond))] {
+            let t = perturbed(&box_start(&obj, &st.q), 0.05, 3);
+            let (r, j) = obj.residuals(&t, true).unwrap();
+            let j = j.unwrap();
+            let ev = obj.evaluate(&t, false).unwrap().0;
+            assert!(rel(r.norm_squared(), ev.total) < 1e-12, "{} vs {}", r.norm_squared(), ev.total);
+            assert_eq!(max_cond < 2.0, ev.penalty > 0.0);
+            let h = 1e-6 * t.amax();
+            let mut worst: f64 = 0.0;
+            for idx in 0..t.len() {
+                let mut tp = t.clone();
+                tp[idx] += h;
+                let mut tm = t.clone();
+                tm[idx] -= h;
+                let fd = (obj.residuals(&tp, false).unwrap().0 - obj.residuals(&tm, false).unwrap().0) / (2.0 * h);
+                worst = worst.max((fd - j.column(idx)).amax() / j.amax());
+            }
+            assert!(worst < 1e-6, "Jacobian off by {worst:e}");
+        }
+    }
 }
 
 #[test]
@@ -159,7 +191,7 @@ fn closed_form_reaches_the_least_squares_bound_and_nothing_beats_it() {
     // The direct objective agrees, and L-BFGS from a box start cannot go below the bound.
     let direct = direct_objective(&data(&st, 1e9));
     assert!(rel(direct.evaluate(&t, false).unwrap().0.one_bounce, bound) < 1e-9);
-    let (_, lb, _) = refine(&obj, &box_start(&obj, &st.q), &RefineOptions { max_iters: 2000, ..Default::default() }).unwrap();
+    let (_, lb, _) = refine(&obj, &box_start(&obj, &st.q), &LmOptions { patience: 50, ..Default::default() }).unwrap();
     assert!(lb.one_bounce >= bound * (1.0 - 1e-9), "L-BFGS {} below the bound {bound}", lb.one_bounce);
     // the least-squares scaling of the closed-form directions is the closed form itself
     let rescaled = scale_columns(&obj, &t).unwrap();

@@ -1,12 +1,212 @@
-//! `sharp eval` (not yet implemented).
+//! `sharp eval`: the error table of an existing bundle on any lights and materials (held-out
+//! evaluation), with a warning for every light or material the bundle was not fitted on.
+//!
+//! Also the pieces `sharp fit` shares: loading light and material specs, the progress
+//! spinner, and the error table.
 
+use crate::output;
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use sharp_basis::evaluate::{evaluate, Baseline, EvalOptions, LabReference, DEFAULT_TWO_BOUNCE_PAIRS};
+use sharp_basis::{BounceErrors, LightErrors};
+use sharp_bundle::Bundle;
+use sharp_colour::Observer;
+use sharp_spectra::{Grid, SpectrumSet};
+use std::io::IsTerminal;
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Duration;
 
 /// Arguments of `sharp eval`.
-#[derive(clap::Args)]
-pub struct Args {}
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The bundle to evaluate.
+    pub bundle: PathBuf,
+    /// Lights: library illuminant names or spectrum files [default: the bundle's own lights,
+    /// when they are library illuminants].
+    #[arg(long, value_delimiter = ',', num_args = 1.., required = true)]
+    pub lights: Vec<String>,
+    /// Materials: library reflectance sets or spectrum files.
+    #[arg(long, value_delimiter = ',', num_args = 1.., required = true)]
+    pub materials: Vec<String>,
+    /// Lab white: light-white or d65-adapted [default: the bundle's].
+    #[arg(long)]
+    pub lab_reference: Option<String>,
+    /// Number of two-bounce material pairs (0 skips two bounces) [default: 20000].
+    #[arg(long)]
+    pub pairs: Option<usize>,
+    /// Seed of the pair sampler [default: 0].
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print the results as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// What `sharp eval --json` prints.
+#[derive(Debug, Serialize)]
+struct EvalReport {
+    bundle: String,
+    m: usize,
+    observer: String,
+    lab_reference: String,
+    lights_not_in_fit: Vec<String>,
+    materials_not_in_fit: Vec<String>,
+    per_light: Vec<LightErrors>,
+}
 
 /// Runs `sharp eval`.
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`sharp eval` is not implemented yet")
+pub fn run(args: Args) -> Result<ExitCode> {
+    let bundle = Bundle::read(&args.bundle).with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
+    let basis = bundle.basis().clone();
+    let grid = basis.grid;
+    let observer = Observer::by_name(bundle.observer(), &grid)
+        .map_err(|e| anyhow::anyhow!("{}: bundle observer: {e}", args.bundle.display()))?;
+    let lab_reference = match &args.lab_reference {
+        Some(s) => s.parse::<LabReference>().map_err(|e| anyhow::anyhow!("--lab-reference: {e}"))?,
+        None => bundle.report().lab_reference.parse::<LabReference>().unwrap_or_default(),
+    };
+    let lights = load_lights(&args.lights, &grid)?;
+    let materials = load_materials(&args.materials, &grid)?;
+
+    let lights_not_in_fit: Vec<String> =
+        lights.names().into_iter().filter(|n| bundle.in_fit_light(n).is_none()).map(String::from).collect();
+    let materials_not_in_fit: Vec<String> =
+        materials.names().into_iter().filter(|n| bundle.in_fit_material(n).is_none()).map(String::from).collect();
+    if !lights_not_in_fit.is_empty() {
+        output::warn(format!(
+            "{}: {} light(s) not in the bundle's fit (held out): {}",
+            args.bundle.display(),
+            lights_not_in_fit.len(),
+            lights_not_in_fit.join(", ")
+        ));
+    }
+    if !materials_not_in_fit.is_empty() {
+        output::warn(format!(
+            "{}: {} material(s) not in the bundle's fit (held out): {}",
+            args.bundle.display(),
+            materials_not_in_fit.len(),
+            name_list(&materials_not_in_fit, 20)
+        ));
+    }
+
+    let opts = EvalOptions {
+        lab_reference,
+        two_bounce_pairs: args.pairs.unwrap_or(DEFAULT_TWO_BOUNCE_PAIRS),
+        pair_seed: args.seed,
+        baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::Full],
+    };
+    let spin = Spinner::new("evaluating");
+    let per_light = evaluate(&basis, &lights, &materials, &observer, &opts)?;
+    spin.finish();
+
+    if args.json {
+        let report = EvalReport {
+            bundle: args.bundle.display().to_string(),
+            m: basis.m(),
+            observer: observer.name.clone(),
+            lab_reference: lab_reference.name().into(),
+            lights_not_in_fit,
+            materials_not_in_fit,
+            per_light,
+        };
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", error_table(&per_light, basis.m()));
+        println!(
+            "{} on {} light(s) x {} material(s), lab {}, cond(T) of the bundle {:.3}",
+            args.bundle.display(),
+            lights.len(),
+            materials.len(),
+            lab_reference,
+            bundle.report().cond_t
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// At most `max` names, then "... and N more".
+fn name_list(names: &[String], max: usize) -> String {
+    if names.len() <= max {
+        names.join(", ")
+    } else {
+        format!("{}, ... and {} more", names[..max].join(", "), names.len() - max)
+    }
+}
+
+fn print_diagnostics(diags: &[sharp_spectra::Diagnostic]) {
+    for d in diags {
+        eprintln!("{d}");
+    }
+}
+
+/// Loads light specs (library illuminant names or files) on `grid`, printing warnings.
+pub(crate) fn load_lights(specs: &[String], grid: &Grid) -> Result<SpectrumSet> {
+    let (set, diags) = sharp_spectra::load::resolve_lights(specs, grid, &Default::default())
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    print_diagnostics(&diags);
+    Ok(set)
+}
+
+/// Loads material specs (library reflectance sets or files) on `grid`, printing warnings.
+pub(crate) fn load_materials(specs: &[String], grid: &Grid) -> Result<SpectrumSet> {
+    let (set, diags) = sharp_spectra::load::resolve_materials(specs, grid, &Default::default())
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    print_diagnostics(&diags);
+    Ok(set)
+}
+
+/// A progress spinner on stderr for a stage that can take over a second; hidden when stderr
+/// is not a terminal (pipes, tests, CI).
+pub(crate) struct Spinner(ProgressBar);
+
+impl Spinner {
+    /// Starts a spinner with `message`.
+    pub(crate) fn new(message: impl Into<String>) -> Spinner {
+        let bar = if std::io::stderr().is_terminal() { ProgressBar::new_spinner() } else { ProgressBar::hidden() };
+        if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} [{elapsed}]") {
+            bar.set_style(style);
+        }
+        bar.set_message(message.into());
+        bar.enable_steady_tick(Duration::from_millis(100));
+        Spinner(bar)
+    }
+
+    /// Replaces the message.
+    pub(crate) fn message(&self, message: impl Into<String>) {
+        self.0.set_message(message.into());
+    }
+
+    /// Removes the spinner.
+    pub(crate) fn finish(self) {
+        self.0.finish_and_clear();
+    }
+}
+
+fn stats_cells(b: &BounceErrors) -> String {
+    let one = format!("{:>7.3} {:>7.3} {:>7.3}", b.one_bounce.median, b.one_bounce.p99, b.one_bounce.max);
+    let two = match &b.two_bounce {
+        Some(t) => format!("{:>7.3} {:>7.3} {:>7.3}", t.median, t.p99, t.max),
+        None => format!("{:>7} {:>7} {:>7}", "-", "-", "-"),
+    };
+    format!("{one} | {two}")
+}
+
+/// The error table: per light, the sharp basis then each baseline, one- and two-bounce
+/// median / p99 / max dE00.
+pub(crate) fn error_table(per_light: &[LightErrors], m: usize) -> String {
+    let mut s = String::new();
+    s.push_str(&format!(
+        "{:<18} {:<16} {:>23} | {:>23}\n{:<18} {:<16} {:>7} {:>7} {:>7} | {:>7} {:>7} {:>7}\n",
+        "", "", "one bounce dE00", "two bounces dE00", "light", "representation", "median", "p99", "max", "median",
+        "p99", "max"
+    ));
+    for l in per_light {
+        s.push_str(&format!("{:<18} {:<16} {}\n", l.light, format!("sharp m={m}"), stats_cells(&l.sharp)));
+        for (name, b) in &l.baselines {
+            s.push_str(&format!("{:<18} {:<16} {}\n", "", name, stats_cells(b)));
+        }
+    }
+    s
 }

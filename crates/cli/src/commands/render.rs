@@ -1,21 +1,330 @@
-//! `sharp render` (not yet implemented).
+//! `sharp render` and `sharp bench render`: parse, load the scene, get a sharp basis (bundle
+//! or in-process fit), render with `sharp_trace`, write EXR + PNG (+ dE00 map), report.
 
+use crate::output::{warn, write_atomic};
+use anyhow::{bail, Context, Result};
+use sharp_bundle::Bundle;
+use sharp_colour::{Observer, RgbSpace};
+use sharp_spectra::Grid;
+use sharp_trace::bench::{bench_render, BenchCase};
+use sharp_trace::compare::{delta_e_2000_map, reference_white, DeStats};
+use sharp_trace::de_map::{de_map_png, nice_scale};
+use sharp_trace::dispatch::{render_carrier, CarrierChoice};
+use sharp_trace::image_out::{exr_bytes, png_bytes_srgb, read_exr, rgb_to_xyz_pixels, xyz_to_rgb_image};
+use sharp_trace::integrator::PathSettings;
+use sharp_trace::job::{basis_from_bundle, coverage_warnings, fit_for_scene};
+use sharp_trace::render::RenderSettings;
+use sharp_trace::scene_file::{load_scene, LoadOptions, LoadedScene};
+use sharp_trace::setup::{carrier_inputs, BasisMatrices};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// The colour carrier of a render.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum CarrierArg {
+    /// Linear RGB (renderer RGB convention).
+    Rgb,
+    /// m sharp coefficients.
+    Sharp,
+    /// The full spectrum on the grid (the reference).
+    Spectral,
+    /// Four hero wavelengths per path.
+    Hero,
+}
+
+/// Options shared by `render` and `bench render`.
+#[derive(clap::Args, Debug)]
+pub struct Common {
+    /// Scene file (TOML), e.g. config/scenes/cornell_box.toml.
+    pub scene: PathBuf,
+    /// Bundle (.sharp) for the sharp carrier; without it a basis is fitted in process.
+    #[arg(long)]
+    pub bundle: Option<PathBuf>,
+    /// Samples per pixel.
+    #[arg(long, default_value_t = 16)]
+    pub spp: u32,
+    /// Maximum path depth (Mitsuba convention: 1 = emitters only, 2 = direct light).
+    #[arg(long, default_value_t = 6)]
+    pub max_depth: u32,
+    /// Image size WxH.
+    #[arg(long, default_value = "512x512", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Light choice of the scene (measured, d65, a, f2, mix) or any library illuminant / file.
+    #[arg(long)]
+    pub light: Option<String>,
+    /// Seed of all random streams.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output RGB space: srgb-linear, rec2020, acescg.
+    #[arg(long, default_value = "srgb-linear")]
+    pub space: String,
+    /// Spectral grid when no bundle is given.
+    #[arg(long, default_value = "400:700:5")]
+    pub grid: String,
+    /// Observer.
+    #[arg(long, default_value = "cie1931-2")]
+    pub observer: String,
+}
+
 /// Arguments of `sharp render`.
-#[derive(clap::Args)]
-pub struct Args {}
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub common: Common,
+    /// Colour carrier.
+    #[arg(long, value_enum)]
+    pub carrier: CarrierArg,
+    /// Number of sharp coefficients (default: the bundle's m, or 6 for an in-process fit).
+    #[arg(long)]
+    pub m: Option<usize>,
+    /// Exposure of the PNG in stops.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub exposure: f32,
+    /// Reference EXR (same space and size) for the dE00 map.
+    #[arg(long, requires = "de_map")]
+    pub reference: Option<PathBuf>,
+    /// Where to write the dE00 map PNG.
+    #[arg(long, requires = "reference")]
+    pub de_map: Option<PathBuf>,
+    /// Output EXR; a PNG is written beside it with the same stem.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("size '{s}' is not WxH"))?;
+    let w: u32 = w.trim().parse().map_err(|_| format!("size '{s}': width is not a whole number"))?;
+    let h: u32 = h.trim().parse().map_err(|_| format!("size '{s}': height is not a whole number"))?;
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!("size '{s}': width and height must be 1..=16384"));
+    }
+    Ok((w, h))
+}
+
+struct Prepared {
+    loaded: LoadedScene,
+    observer: Observer,
+    space: RgbSpace,
+    grid: Grid,
+    bundle: Option<Bundle>,
+}
+
+fn prepare(c: &Common) -> Result<Prepared> {
+    let space = RgbSpace::by_name(&c.space)
+        .with_context(|| format!("unknown RGB space '{}' (known: {})", c.space, RgbSpace::names().join(", ")))?;
+    let bundle = match &c.bundle {
+        Some(p) => Some(Bundle::read(p).with_context(|| format!("{}: cannot read bundle", p.display()))?),
+        None => None,
+    };
+    let grid: Grid = match &bundle {
+        Some(b) => b.grid(),
+        None => c.grid.parse().map_err(|e| anyhow::anyhow!("--grid '{}': {e}", c.grid))?,
+    };
+    let observer_name = bundle.as_ref().map(|b| b.observer().to_string()).unwrap_or_else(|| c.observer.clone());
+    let observer = Observer::by_name(&observer_name, &grid)?;
+    if c.spp == 0 {
+        bail!("--spp must be at least 1");
+    }
+    if c.max_depth == 0 {
+        bail!("--max-depth must be at least 1");
+    }
+    let opts = LoadOptions { grid, light: c.light.clone(), observer: observer_name };
+    let loaded = load_scene(&c.scene, &opts)?;
+    for w in &loaded.warnings {
+        warn(w);
+    }
+    if let Some(b) = &bundle {
+        for w in coverage_warnings(b, &loaded) {
+            warn(w);
+        }
+    }
+    Ok(Prepared { loaded, observer, space, grid, bundle })
+}
+
+fn basis_for(p: &Prepared, m: usize) -> Result<BasisMatrices> {
+    match &p.bundle {
+        Some(b) if b.m() == m => Ok(basis_from_bundle(b)),
+        Some(b) => bail!("the bundle has m = {}, not {m}; fit one with `sharp fit --m {m}` or drop --m", b.m()),
+        None => {
+            eprintln!("note: no --bundle given: fitting a sharp basis (m = {m}) for the scene's light and materials in process");
+            Ok(fit_for_scene(&p.loaded, m)?)
+        }
+    }
+}
+
+fn settings(c: &Common, progress: bool) -> RenderSettings {
+    RenderSettings {
+        width: c.size.0,
+        height: c.size.1,
+        spp: c.spp,
+        seed: c.seed,
+        path: PathSettings { max_depth: c.max_depth, ..PathSettings::default() },
+        progress,
+    }
+}
+
+fn light_xyz(p: &Prepared) -> [f64; 3] {
+    p.observer.light_to_xyz(&p.loaded.light.values).to_array()
+}
 
 /// Runs `sharp render`.
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`sharp render` is not implemented yet")
+pub fn run(args: Args) -> Result<ExitCode> {
+    if args.out.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case("exr")) != Some(true) {
+        bail!("--out {}: the output must be an .exr file (the PNG is written beside it)", args.out.display());
+    }
+    let p = prepare(&args.common)?;
+    let choice = match args.carrier {
+        CarrierArg::Rgb => CarrierChoice::Rgb,
+        CarrierArg::Spectral => CarrierChoice::Spectral,
+        CarrierArg::Hero => CarrierChoice::Hero,
+        CarrierArg::Sharp => CarrierChoice::Sharp(args.m.or(p.bundle.as_ref().map(|b| b.m())).unwrap_or(6)),
+    };
+    let basis = match choice {
+        CarrierChoice::Sharp(m) => Some(basis_for(&p, m)?),
+        _ => None,
+    };
+    let inputs = carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, basis.as_ref())?;
+    let s = settings(&args.common, true);
+    let r = render_carrier(choice, &p.loaded.scene, &inputs, &s)?;
+    if r.image.nonfinite_samples > 0 {
+        warn(format!("{} path samples were NaN or infinite and were dropped", r.image.nonfinite_samples));
+    }
+    let (rgb, bad) = xyz_to_rgb_image(&r.image, &p.space);
+    if bad > 0 {
+        warn(format!("{bad} pixels had non-finite RGB and were set to 0"));
+    }
+    let png_path = args.out.with_extension("png");
+    write_atomic(&args.out, &exr_bytes(&rgb)?)?;
+    // The PNG is always sRGB: convert from XYZ if the EXR space is another.
+    let srgb = if p.space.name == RgbSpace::srgb().name { rgb.clone() } else { xyz_to_rgb_image(&r.image, &RgbSpace::srgb()).0 };
+    write_atomic(&png_path, &png_bytes_srgb(&srgb, args.exposure)?)?;
+    println!(
+        "{} | {} | light {} | {}x{} | {} spp | {:.2} s ({:.4} s/spp) | wrote {} and {}",
+        p.loaded.name,
+        choice.label(),
+        p.loaded.light.name,
+        s.width,
+        s.height,
+        s.spp,
+        r.seconds,
+        r.seconds / s.spp as f64,
+        args.out.display(),
+        png_path.display()
+    );
+    if let (Some(reference), Some(map)) = (&args.reference, &args.de_map) {
+        let refimg = read_exr(reference)?;
+        if (refimg.width, refimg.height) != (s.width, s.height) {
+            bail!("{}: reference is {}x{}, render is {}x{}", reference.display(), refimg.width, refimg.height, s.width, s.height);
+        }
+        let mut reference_xyz = r.image.clone();
+        reference_xyz.pixels = rgb_to_xyz_pixels(&refimg, &p.space);
+        let white = reference_white(&reference_xyz, light_xyz(&p));
+        let de = delta_e_2000_map(&reference_xyz, &r.image.pixels, white);
+        let stats = DeStats::of(&de);
+        let scale = nice_scale(stats.p99);
+        write_atomic(map, &de_map_png(s.width, s.height, &de, scale)?)?;
+        println!(
+            "dE00 vs {}: median {:.3}, p99 {:.3}, max {:.3} (map {} scaled 0-{scale})",
+            reference.display(),
+            stats.median,
+            stats.p99,
+            stats.max,
+            map.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Arguments of `sharp bench render`.
-#[derive(clap::Args)]
-pub struct BenchArgs {}
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// Sharp m values to run (default: the bundle's m, or 4,6,8 with in-process fits).
+    #[arg(long, value_delimiter = ',')]
+    pub m: Vec<usize>,
+    /// Renders per carrier; the fastest time counts.
+    #[arg(long, default_value_t = 1)]
+    pub repeats: u32,
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the JSON report to this file.
+    #[arg(long)]
+    pub json_out: Option<PathBuf>,
+    /// Write each carrier's PNG into this directory (exposure 0).
+    #[arg(long)]
+    pub images: Option<PathBuf>,
+}
 
 /// Runs `sharp bench render`.
-pub fn run_bench(_args: BenchArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`sharp bench render` is not implemented yet")
+pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
+    let p = prepare(&args.common)?;
+    let ms: Vec<usize> = if !args.m.is_empty() {
+        args.m.clone()
+    } else if let Some(b) = &p.bundle {
+        vec![b.m()]
+    } else {
+        vec![4, 6, 8]
+    };
+    let mut cases = vec![BenchCase { choice: CarrierChoice::Rgb, inputs: carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, None)? }];
+    for &m in &ms {
+        let basis = basis_for(&p, m)?;
+        cases.push(BenchCase { choice: CarrierChoice::Sharp(m), inputs: carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, Some(&basis))? });
+    }
+    let plain = carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, None)?;
+    cases.push(BenchCase { choice: CarrierChoice::Spectral, inputs: plain.clone() });
+    cases.push(BenchCase { choice: CarrierChoice::Hero, inputs: plain });
+    let s = settings(&args.common, false);
+    let report = bench_render(&p.loaded.name, &p.loaded.scene, &cases, &s, args.repeats, light_xyz(&p), |label, secs| {
+        eprintln!("  {label:<12} {secs:8.2} s");
+    })?;
+    let json = serde_json::to_string_pretty(&report)?;
+    if let Some(path) = &args.json_out {
+        write_atomic(path, format!("{json}\n").as_bytes())?;
+    }
+    if let Some(dir) = &args.images {
+        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create directory", dir.display()))?;
+        for c in &report.carriers {
+            if let Some(img) = &c.image {
+                let name = match c.m {
+                    Some(m) => format!("{}_sharp{m}.png", report.scene),
+                    None => format!("{}_{}.png", report.scene, c.carrier),
+                };
+                let (rgb, _) = xyz_to_rgb_image(img, &RgbSpace::srgb());
+                write_atomic(&dir.join(name), &png_bytes_srgb(&rgb, 0.0)?)?;
+            }
+        }
+    }
+    for c in &report.carriers {
+        if c.nonfinite_samples > 0 {
+            warn(format!("{}: {} NaN/inf path samples dropped", c.carrier, c.nonfinite_samples));
+        }
+    }
+    if args.json {
+        println!("{json}");
+    } else {
+        println!(
+            "{} | light {} | {}x{} | {} spp | max depth {} | {} threads",
+            report.scene,
+            p.loaded.light.name,
+            s.width,
+            s.height,
+            s.spp,
+            s.path.max_depth,
+            rayon::current_num_threads()
+        );
+        println!("{:<12} {:>9} {:>9} {:>9} {:>9} {:>9}", "carrier", "seconds", "relative", "dE med", "dE p99", "dE max");
+        for c in &report.carriers {
+            let label = match c.m {
+                Some(m) => format!("sharp m={m}"),
+                None => c.carrier.clone(),
+            };
+            println!(
+                "{label:<12} {:>9.2} {:>9.2} {:>9.3} {:>9.3} {:>9.3}",
+                c.seconds, c.relative_cost, c.de00.median, c.de00.p99, c.de00.max
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }

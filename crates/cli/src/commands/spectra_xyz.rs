@@ -10,7 +10,7 @@
 use super::spectra::{KindArg, ScaleArg};
 use anyhow::bail;
 use serde::Serialize;
-use sharp_colour::{light_colours, reflectance_colours, Observer, SpectrumColour};
+use sharp_colour::{Observer, SpectrumColour, light_colours, reflectance_colours};
 use sharp_spectra::ingest::{IngestOptions, Scale};
 use sharp_spectra::load::{self, LoadError};
 use sharp_spectra::{Diagnostic, Grid, SampledSpectrum, SpectrumKind, SpectrumSet};
@@ -66,7 +66,10 @@ fn report(diags: &[Diagnostic]) {
 }
 
 /// Loads or reports every diagnostic and gives up.
-fn loaded(r: Result<(SpectrumSet, Vec<Diagnostic>), LoadError>, what: &str) -> anyhow::Result<SpectrumSet> {
+fn loaded(
+    r: Result<(SpectrumSet, Vec<Diagnostic>), LoadError>,
+    what: &str,
+) -> anyhow::Result<SpectrumSet> {
     match r {
         Ok((set, warnings)) => {
             report(&warnings);
@@ -81,10 +84,16 @@ fn loaded(r: Result<(SpectrumSet, Vec<Diagnostic>), LoadError>, what: &str) -> a
 }
 
 fn one_light(spec: &str, grid: &Grid, opts: &IngestOptions) -> anyhow::Result<SampledSpectrum> {
-    let set = loaded(load::resolve_lights(&[spec.to_string()], grid, opts), "illuminant")?;
+    let set = loaded(
+        load::resolve_lights(&[spec.to_string()], grid, opts),
+        "illuminant",
+    )?;
     match <[SampledSpectrum; 1]>::try_from(set.spectra) {
         Ok([s]) => Ok(s),
-        Err(v) => bail!("--illuminant {spec}: holds {} spectra; give a name or a file with exactly one", v.len()),
+        Err(v) => bail!(
+            "--illuminant {spec}: holds {} spectra; give a name or a file with exactly one",
+            v.len()
+        ),
     }
 }
 
@@ -103,21 +112,44 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 bail!("reflectances need --illuminant NAME|FILE (e.g. --illuminant D65)");
             };
             // The illuminant file's own scale is irrelevant (only relative power matters).
-            let light = one_light(spec, &grid, &IngestOptions { strict: args.strict, ..IngestOptions::for_kind(SpectrumKind::Illuminant) })?;
-            let opts = IngestOptions { kind: SpectrumKind::Reflectance, scale, strict: args.strict, format: None };
-            let set = loaded(load::resolve_materials(&args.inputs, &grid, &opts), "inputs")?;
-            (reflectance_colours(&observer, &set, &light)?, format!("under {}, Lab relative to its white", light.name))
+            let light = one_light(
+                spec,
+                &grid,
+                &IngestOptions {
+                    strict: args.strict,
+                    ..IngestOptions::for_kind(SpectrumKind::Illuminant)
+                },
+            )?;
+            let opts = IngestOptions {
+                kind: SpectrumKind::Reflectance,
+                scale,
+                strict: args.strict,
+                format: None,
+            };
+            let set = loaded(
+                load::resolve_materials(&args.inputs, &grid, &opts),
+                "inputs",
+            )?;
+            (
+                reflectance_colours(&observer, &set, &light)?,
+                format!("under {}, Lab relative to its white", light.name),
+            )
         }
         KindArg::Illuminant => {
-            let opts = IngestOptions { kind: SpectrumKind::Illuminant, scale, strict: args.strict, format: None };
+            let opts = IngestOptions {
+                kind: SpectrumKind::Illuminant,
+                scale,
+                strict: args.strict,
+                format: None,
+            };
             let reference = match args.illuminant.as_deref() {
                 Some(spec) => Some(one_light(spec, &grid, &opts)?),
                 None => None,
             };
             let set = loaded(load::resolve_lights(&args.inputs, &grid, &opts), "inputs")?;
             let text = match &reference {
-                Some(r) => format!("lights at Y = 100, Lab relative to {}", r.name),
-                None => "lights at Y = 100, Lab relative to equal energy E".to_string(),
+                Some(r) => format!("at Y = 100, Lab relative to {}", r.name),
+                None => "at Y = 100, Lab relative to equal energy E".to_string(),
             };
             (light_colours(&observer, &set, reference.as_ref())?, text)
         }
@@ -125,18 +157,37 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.json {
         let rows: Vec<JsonRow> = colours
             .iter()
-            .map(|c| JsonRow { name: &c.name, xyz: c.xyz.to_array(), xy: c.xy, lab: c.lab.to_array() })
+            .map(|c| JsonRow {
+                name: &c.name,
+                xyz: c.xyz.to_array(),
+                xy: c.xy,
+                lab: c.lab.to_array(),
+            })
             .collect();
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        println!("# {} spectra {white_text}; observer {}, grid {grid}", colours.len(), observer.name);
+        println!(
+            "# {} {} {white_text}; observer {}, grid {grid}",
+            colours.len(),
+            if matches!(args.kind, KindArg::Reflectance) {
+                "reflectances"
+            } else {
+                "lights"
+            },
+            observer.name
+        );
         print_table(&colours);
     }
     Ok(ExitCode::SUCCESS)
 }
 
 fn print_table(colours: &[SpectrumColour]) {
-    let w = colours.iter().map(|c| c.name.chars().count()).max().unwrap_or(0).max(4);
+    let w = colours
+        .iter()
+        .map(|c| c.name.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(4);
     println!(
         "{:<w$}  {:>9} {:>9} {:>9}  {:>8} {:>8}  {:>8} {:>8} {:>8}",
         "name", "X", "Y", "Z", "x", "y", "L*", "a*", "b*"

@@ -1,0 +1,173 @@
+//! The conversion itself: resolve every input, project it, decide whether the fit covers it,
+//! estimate the error of what it does not cover, and encode the table.
+
+use crate::entry::{Entry, Role};
+use crate::estimate::{bundle_lights, bundle_materials, light_estimate, material_estimate, Partners};
+use crate::manifest::{sha256_file, BundleRef, InputRef, Manifest};
+use crate::projector::Projector;
+use crate::resolve::resolve;
+use crate::table::{encode, TableFormat, TextureRecord};
+use crate::ConvertError;
+use sharp_bundle::Bundle;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// What to convert and how.
+#[derive(Clone, Debug)]
+pub struct ConvertRequest {
+    /// The bundle file.
+    pub bundle_path: PathBuf,
+    /// Material specs (bundle names, files, library reflectance sets).
+    pub materials: Vec<String>,
+    /// Light specs (bundle names, files, library illuminants).
+    pub lights: Vec<String>,
+    /// Table encoding.
+    pub format: TableFormat,
+    /// Turn every warning (including "outside the fit") into an error.
+    pub strict: bool,
+}
+
+/// The result: bytes to write, and warnings to print.
+pub struct ConvertOutput {
+    /// The encoded table (with its manifest).
+    pub table: Vec<u8>,
+    /// Coefficient textures: (path, EXR bytes).
+    pub textures: Vec<(PathBuf, Vec<u8>)>,
+    /// Every warning, in input order.
+    pub warnings: Vec<String>,
+    /// The entries, for reporting.
+    pub entries: Vec<Entry>,
+}
+
+impl ConvertRequest {
+    /// The manifest of this request: bundle identity and hash, every input's hash, options.
+    pub fn manifest(&self, bundle: &Bundle) -> Result<Manifest, ConvertError> {
+        let mut inputs = Vec::new();
+        for s in &self.materials {
+            inputs.push(InputRef::new("material", s)?);
+        }
+        for s in &self.lights {
+            inputs.push(InputRef::new("light", s)?);
+        }
+        Ok(Manifest {
+            tool: "sharp convert".into(),
+            tool_version: env!("CARGO_PKG_VERSION").into(),
+            bundle: BundleRef {
+                path: self.bundle_path.display().to_string(),
+                checksum: bundle.checksum_hex(),
+                sha256: sha256_file(&self.bundle_path)?,
+                m: bundle.m(),
+                grid: bundle.grid().to_string(),
+            },
+            inputs,
+            options: vec![format!("format={}", self.format.name()), format!("strict={}", self.strict)],
+        })
+    }
+}
+
+/// True when `existing` (the bytes of a previous output) carries exactly `manifest`.
+pub fn is_up_to_date(existing: &[u8], manifest: &Manifest) -> bool {
+    crate::table::read_manifest(existing).as_ref() == Some(manifest)
+}
+
+/// Whether a spectrum matches the fitted one closely enough to be "the same" spectrum.
+fn same_spectrum(a: &[f64], b: &[f64]) -> bool {
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-12);
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-6 * scale)
+}
+
+/// Converts every input of `request` with `bundle`.
+pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutput, ConvertError> {
+    let manifest = request.manifest(bundle)?;
+    let projector = Projector::from_bundle(bundle);
+    let mut warnings = Vec::new();
+    let mut entries: Vec<Entry> = Vec::new();
+    let mut seen: HashMap<(Role, String), String> = HashMap::new();
+    let mut light_partners: Option<Partners> = None;
+    let mut material_partners: Option<Partners> = None;
+
+    for (role, specs) in [(Role::Light, &request.lights), (Role::Material, &request.materials)] {
+        for spec in specs.iter() {
+            for r in resolve(bundle, role, spec, request.strict, &mut warnings)? {
+                if let Some(first) = seen.insert((role, r.name.clone()), r.source.clone()) {
+                    return Err(ConvertError::DuplicateName { role: role.name(), name: r.name, first, second: r.source });
+                }
+                let fitted = match role {
+                    Role::Light => bundle.in_fit_light(&r.name),
+                    Role::Material => bundle.in_fit_material(&r.name),
+                };
+                let embedded = fitted.and_then(|_| {
+                    let i = match role {
+                        Role::Light => bundle.lights().iter().position(|e| e.name == r.name)?,
+                        Role::Material => bundle.materials().iter().position(|e| e.name == r.name)?,
+                    };
+                    bundle.spectra().map(|s| match role {
+                        Role::Light => s.lights[i].clone(),
+                        Role::Material => s.materials[i].clone(),
+                    })
+                });
+                let in_fit = match (&r.bundle_coefficients, fitted, &r.spectrum, &embedded) {
+                    (Some(_), _, _, _) => true,
+                    (None, Some(_), Some(s), Some(e)) => same_spectrum(s, e),
+                    (None, Some(_), _, None) => true,
+                    _ => false,
+                };
+                if fitted.is_some() && !in_fit {
+                    warnings.push(format!(
+                        "{} '{}' ({}) has the name of a fitted {} but a different spectrum: treated as outside the fit",
+                        role.name(),
+                        r.name,
+                        r.source,
+                        role.name()
+                    ));
+                }
+                let coefficients = match (&r.bundle_coefficients, &r.spectrum) {
+                    (Some(c), _) => c.clone(),
+                    (None, Some(s)) => projector.project(s),
+                    (None, None) => unreachable!("resolve returns a spectrum or coefficients"),
+                };
+                if coefficients.iter().any(|c| !c.is_finite()) {
+                    return Err(ConvertError::Input { spec: spec.clone(), message: format!("{} '{}' projects to non-finite coefficients", role.name(), r.name) });
+                }
+                let estimate = if in_fit {
+                    None
+                } else {
+                    let s = r.spectrum.as_ref().expect("out-of-fit spectra come from data");
+                    Some(match role {
+                        Role::Material => material_estimate(bundle, light_partners.get_or_insert_with(|| bundle_lights(bundle)), s, &coefficients),
+                        Role::Light => light_estimate(bundle, material_partners.get_or_insert_with(|| bundle_materials(bundle)), s, &coefficients),
+                    })
+                };
+                if let Some(e) = &estimate {
+                    warnings.push(format!(
+                        "{} '{}' ({}) is not in the bundle's fit, so the bundle's accuracy claim does not cover it; its own one-bounce error against the bundle's {} {}: max ΔE00 {:.3} (against '{}'), mean {:.3}{}",
+                        role.name(),
+                        r.name,
+                        r.source,
+                        e.partners,
+                        if role == Role::Material { "lights" } else { "materials" },
+                        e.max_de00,
+                        e.worst_partner,
+                        e.mean_de00,
+                        if e.partners_reconstructed { " (partner spectra reconstructed from the bundle's coefficients: approximate)" } else { "" }
+                    ));
+                }
+                entries.push(Entry { role, name: r.name, source: r.source, in_fit, coefficients, estimate });
+            }
+        }
+    }
+    if request.strict && !warnings.is_empty() {
+        return Err(ConvertError::Strict(warnings));
+    }
+    let textures: Vec<TextureRecord> = Vec::new();
+    let table = encode(request.format, &manifest, bundle.m(), &entries, &textures);
+    Ok(ConvertOutput { table, textures: Vec::new(), warnings, entries })
+}
+
+/// The directory textures are written to by default: the table's directory.
+pub fn default_texture_dir(out: &Path) -> PathBuf {
+    match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}

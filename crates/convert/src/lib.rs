@@ -1,0 +1,29 @@
+//! The build-pipeline step of sharp: scene lights, materials and textures to sharp
+//! coefficients with a given bundle.
+//!
+//! Inputs are spectra in any format `sharp_spectra` reads, names of spectra inside the bundle
+//! or the bundled library, and multispectral textures. Each becomes m coefficients
+//! `c = pinv * s` ([`Projector`], batched as one matrix product). Anything the bundle was not
+//! fitted on gets a warning with its own one-bounce CIEDE2000 error against the bundle's
+//! partners ([`FitEstimate`]), because the bundle's accuracy claim does not cover it.
+//!
+//! The output table ([`table`]) embeds a [`Manifest`] (bundle checksum and SHA-256, input
+//! hashes, options, tool version), so a build system can skip conversion when nothing changed
+//! ([`is_up_to_date`]); the same inputs always encode to the same bytes.
+
+mod convert;
+mod entry;
+mod error;
+mod estimate;
+mod manifest;
+mod projector;
+mod resolve;
+pub mod table;
+
+pub use convert::{convert, default_texture_dir, is_up_to_date, ConvertOutput, ConvertRequest};
+pub use entry::{Entry, FitEstimate, Role};
+pub use error::ConvertError;
+pub use estimate::one_bounce_de00;
+pub use manifest::{sha256_hex, BundleRef, InputRef, Manifest};
+pub use projector::Projector;
+pub use table::{TableFormat, TextureRecord};
