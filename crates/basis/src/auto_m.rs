@@ -100,6 +100,12 @@ pub fn auto_m(
         let outcome = match fit_basis(lights, materials, m, fit) {
             Ok(o) => o,
             Err(FitError::MAboveRank { rank, .. }) => {
+                // Signals too few for the whole range: try m = rank itself once, then stop.
+                if tried.is_empty() && rank >= 1 && rank < m {
+                    rank_stop = Some(rank);
+                    m = rank;
+                    continue;
+                }
                 rank_stop = Some(rank);
                 break;
             }
@@ -123,10 +129,14 @@ pub fn auto_m(
         }
         if met {
             let (outcome, errors, worst) = best.expect("just set");
+            let rank_note = match rank_stop {
+                Some(rank) => format!(" (m = {rank} is also the rank of the colour signals)"),
+                None => String::new(),
+            };
             let reason = format!(
                 "m = {m} is the smallest m in {}..={} whose {bounces} p99 under every light \
-                 (worst {worst:.3} dE00) meets the target {:.3}{}",
-                auto.m_min,
+                 (worst {worst:.3} dE00) meets the target {:.3}{rank_note}{}",
+                auto.m_min.min(m),
                 auto.m_max,
                 auto.target_de,
                 refused_note(&refused)
@@ -137,7 +147,7 @@ pub fn auto_m(
                 report: AutoMReport { target_de: auto.target_de, tried, target_met: true, reason },
             });
         }
-        if m >= rank {
+        if m >= rank || rank_stop.is_some() {
             rank_stop = Some(rank);
             break;
         }

@@ -30,6 +30,9 @@ use std::str::FromStr;
 /// Default number of two-bounce material pairs.
 pub const DEFAULT_TWO_BOUNCE_PAIRS: usize = 20_000;
 
+/// Default seed of the two-bounce pair sampler (the fit's default seed too).
+pub const DEFAULT_PAIR_SEED: u64 = 1;
+
 /// The white Lab is computed against.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -108,6 +111,9 @@ pub struct EvalOptions {
     pub two_bounce_pairs: usize,
     /// Seed of the pair sampler ([`crate::pairs::two_bounce_pairs`]).
     pub pair_seed: u64,
+    /// Use exactly these (j, k) material pairs instead of sampling (e.g. the pairs a bundle
+    /// stored, to reproduce its report); every index must be below the number of materials.
+    pub explicit_pairs: Option<Vec<(usize, usize)>>,
     /// Baselines evaluated on the same pairs.
     pub baselines: Vec<Baseline>,
 }
@@ -117,7 +123,8 @@ impl Default for EvalOptions {
         EvalOptions {
             lab_reference: LabReference::LightWhite,
             two_bounce_pairs: DEFAULT_TWO_BOUNCE_PAIRS,
-            pair_seed: 0,
+            pair_seed: DEFAULT_PAIR_SEED,
+            explicit_pairs: None,
             baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::Full],
         }
     }
@@ -149,6 +156,16 @@ pub enum EvalError {
         grid: Grid,
         /// What went wrong.
         message: String,
+    },
+    /// An explicit two-bounce pair names a material that does not exist.
+    #[error("two-bounce pair ({j}, {k}) is out of range for {materials} materials")]
+    BadPair {
+        /// First material index.
+        j: usize,
+        /// Second material index.
+        k: usize,
+        /// Number of materials.
+        materials: usize,
     },
     /// A representation produced a NaN or infinite colour (a broken basis).
     #[error("{representation} gives non-finite colours under light `{light}` ({bounce})")]
@@ -269,7 +286,15 @@ pub fn evaluate(
         LabReference::LightWhite => None,
     };
 
-    let pairs = two_bounce_pairs(materials.len(), opts.two_bounce_pairs, opts.pair_seed);
+    let pairs = match &opts.explicit_pairs {
+        Some(p) => {
+            if let Some(&(j, k)) = p.iter().find(|&&(j, k)| j.max(k) >= materials.len()) {
+                return Err(EvalError::BadPair { j, k, materials: materials.len() });
+            }
+            p.clone()
+        }
+        None => two_bounce_pairs(materials.len(), opts.two_bounce_pairs, opts.pair_seed),
+    };
     let rows = material_rows(materials);
 
     // Light-independent preparation of every representation.

@@ -181,6 +181,7 @@ fn vectorised_evaluation_equals_brute_force_for_every_representation() {
             lab_reference: reference,
             two_bounce_pairs: 40,
             pair_seed: 3,
+            explicit_pairs: None,
             baselines: vec![
                 Baseline::Rgb,
                 Baseline::Pca,
@@ -337,4 +338,20 @@ fn bad_inputs_are_errors_not_panics() {
     nan.pinv[(0, 0)] = f64::NAN;
     let e = evaluate(&nan, &planck_light(grid), &mats, &obs, &EvalOptions::default()).unwrap_err();
     assert!(e.to_string().contains("non-finite"), "{e}");
+}
+
+#[test]
+fn explicit_pairs_replace_the_sample_and_are_checked() {
+    let grid = Grid::default();
+    let obs = Observer::cie1931_2(&grid);
+    let b = python_case_basis(grid);
+    let mats = analytic_materials(grid);
+    let opts = EvalOptions { explicit_pairs: Some(vec![(0, 1), (2, 2)]), ..EvalOptions::default() };
+    let r = evaluate(&b, &planck_light(grid), &mats, &obs, &opts).unwrap();
+    // The Python case's dE00 of pairs (0, 1) and (2, 2): 67.3130 and 59.8914, so max and median.
+    let two = r[0].sharp.two_bounce.unwrap();
+    assert_eq!(two.count, 2);
+    assert!((two.max - 67.31298942768174).abs() < 1e-6 && (two.median - (67.31298942768174 + 59.89136448770586) / 2.0).abs() < 1e-6);
+    let bad = EvalOptions { explicit_pairs: Some(vec![(0, 3)]), ..EvalOptions::default() };
+    assert!(evaluate(&b, &planck_light(grid), &mats, &obs, &bad).unwrap_err().to_string().contains("out of range"));
 }

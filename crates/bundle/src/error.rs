@@ -72,12 +72,13 @@ pub enum BundleError {
         error: DecodeError,
     },
     /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The operating-system error.
-        source: std::io::Error,
+        /// The operating-system error (not chained as a `source`, so that `{:#}` does not
+        /// print it twice).
+        error: std::io::Error,
     },
     /// The inputs of [`crate::Bundle::from_fit`] (or [`crate::Bundle::new`]) do not make a
     /// valid bundle.

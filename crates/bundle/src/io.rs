@@ -23,7 +23,7 @@ impl Bundle {
 
     /// Reads and validates the bundle at `path`.
     pub fn read(path: &Path) -> Result<Bundle, BundleError> {
-        let bytes = std::fs::read(path).map_err(|source| BundleError::Io { path: path.to_path_buf(), source })?;
+        let bytes = std::fs::read(path).map_err(|error| BundleError::Io { path: path.to_path_buf(), error })?;
         Bundle::from_bytes_named(&bytes, &path.display().to_string())
     }
 
@@ -39,7 +39,7 @@ impl Bundle {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BundleError> {
     let io = |p: &Path| {
         let p = p.to_path_buf();
-        move |source| BundleError::Io { path: p, source }
+        move |error| BundleError::Io { path: p, error }
     };
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
@@ -47,7 +47,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BundleError> {
     };
     let name = path.file_name().ok_or_else(|| BundleError::Io {
         path: path.to_path_buf(),
-        source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"),
+        error: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"),
     })?;
     let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
     let result = (|| {

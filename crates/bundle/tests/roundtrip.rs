@@ -197,3 +197,24 @@ fn builder_rejects_non_finite_and_inconsistent_parts() {
     p.display[0] = DMatrix::zeros(3, 2);
     assert!(Bundle::new(p).unwrap_err().to_string().contains("srgb-linear is 3 x 2"));
 }
+
+proptest! {
+    // The report is JSON inside the binary: every f64 must come back bit for bit, or a bundle
+    // read and written again would not be byte-identical (serde_json needs `float_roundtrip`).
+    #[test]
+    fn report_floats_round_trip_exactly(bits in prop::collection::vec(any::<u64>(), 8)) {
+        let vals: Vec<f64> = bits.iter().map(|&b| f64::from_bits(b)).filter(|v| v.is_finite()).collect();
+        prop_assume!(vals.len() >= 4);
+        let mut p = example_bundle().parts().clone();
+        p.report.cond_t = vals[0].abs();
+        p.report.cost = vals[1];
+        p.report.two_bounce_weight = vals[2];
+        p.report.per_light[0].sharp.one_bounce.p99 = vals[3];
+        let b = Bundle::new(p).unwrap();
+        let bytes = b.to_bytes();
+        let back = Bundle::from_bytes(&bytes).unwrap();
+        prop_assert_eq!(back.report().cond_t.to_bits(), vals[0].abs().to_bits());
+        prop_assert_eq!(back.report().cost.to_bits(), vals[1].to_bits());
+        prop_assert_eq!(back.to_bytes(), bytes);
+    }
+}

@@ -68,10 +68,8 @@ fn json_has_every_matrix_and_table_with_the_stored_values() {
     assert_eq!((q.len(), t.len(), t[0].len()), (n, m, m));
     for i in 0..n {
         for c in 0..m {
-            // serde_json writes the shortest round-trip decimal, but its default parser may be
-            // one ulp off, hence the 1e-15 relative tolerance (Python's json parses exactly).
-            let want = b.basis().basis[(i, c)];
-            assert!((basis[i][c] - want).abs() <= 1e-15 * want.abs(), "{} vs {want}", basis[i][c]);
+            // Shortest round-trip decimals, parsed exactly (serde_json `float_roundtrip`).
+            assert_eq!(basis[i][c], b.basis().basis[(i, c)], "JSON numbers must round-trip exactly");
             // The JSON alone is enough to check Q~ = Q T.
             let qt: f64 = (0..m).map(|k| q[i][k] * t[k][c]).sum();
             assert!((qt - basis[i][c]).abs() < 1e-12);
@@ -80,14 +78,10 @@ fn json_has_every_matrix_and_table_with_the_stored_values() {
     for s in DisplaySpace::ALL {
         let mtx = rows(&j["to_rgb"][s.name()]);
         assert_eq!((mtx.len(), mtx[0].len()), (3, m), "{s}");
-        let want = b.to_rgb(s)[(2, 1)];
-        assert!((mtx[2][1] - want).abs() <= 1e-15 * want.abs(), "{s}");
+        assert_eq!(mtx[2][1], b.to_rgb(s)[(2, 1)], "{s}");
     }
     let e: Vec<f64> = j["lights"]["E"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
-    for (got, want) in e.iter().zip(b.in_fit_light("E").unwrap()) {
-        assert!((got - want).abs() <= 1e-15 * want.abs());
-    }
-    assert_eq!(e.len(), 3);
+    assert_eq!(e, b.in_fit_light("E").unwrap());
     assert_eq!(j["materials"].as_object().unwrap().len(), 2);
     assert_eq!(j["report"]["cond_T"], 1.5);
     assert_eq!(j["report"]["cond_t"], 1.5);

@@ -5,15 +5,33 @@
 //!
 //! Names follow colour-science: a conversion is named by its endpoints (`xyz_to_lab`,
 //! `delta_e_2000`). Every formula cites its standard; the tests compare with colour-science
-//! 0.4.7 and with the published CIEDE2000 test data of Sharma et al. (2005).
+//! 0.4.7, CIE 15:2004 white points and the CIEDE2000 test data of Sharma et al. (2005), and
+//! `scripts/verify_colorimetry.py` checks every bundled reflectance under D65, A and F2.
+//!
+//! | module | idea | standard |
+//! |---|---|---|
+//! | [`observer`] | CMFs on a grid; reflectance, light and signal to XYZ | CIE 15:2004 §7 |
+//! | [`xyz`] | XYZ, xyY, chromaticity | CIE 15:2004 §7.3 |
+//! | [`lab`] | CIELAB | CIE 15:2004 §8.2.1 |
+//! | [`delta_e`] | CIEDE2000, CIE76 | CIE 142-2001, Sharma et al. 2005 |
+//! | [`adaptation`] | Bradford, CAT02, von Kries | CIE 159:2004, CIE 160:2004 |
+//! | [`rgb_space`] | sRGB, Rec. 2020, ACEScg matrices | IEC 61966-2-1, BT.2020, ST 2065-1, RP 177 |
+//! | [`transfer`] | sRGB encode / decode | IEC 61966-2-1 |
+//! | [`renderer_rgb`] | albedo / emission RGB of the RGB baselines | sharp convention |
+//! | [`spectrum_colour`] | XYZ, xy, Lab of a set (`sharp spectra xyz`) | CIE 15:2004 |
 //!
 //! ```
-//! use sharp_colour::{delta_e_2000, xyz_to_lab, Xyz};
-//! let white = Xyz::new(95.047, 100.0, 108.883);
-//! let a = xyz_to_lab(Xyz::new(41.24, 21.26, 1.93), white); // sRGB red
-//! let b = xyz_to_lab(Xyz::new(40.0, 21.0, 2.0), white);
-//! assert!(a.l > 53.0 && a.a > 80.0);
-//! assert!(delta_e_2000(a, b) > 0.0 && delta_e_2000(a, b) < 2.0);
+//! use sharp_colour::{delta_e_2000, xyz_to_lab, Observer};
+//! use sharp_spectra::{library, Grid};
+//! let grid = Grid::default(); // 400-700 nm every 5 nm
+//! let obs = Observer::cie1931_2(&grid);
+//! let d65 = library::illuminant("D65", &grid).unwrap();
+//! let chart = library::reflectances("colorchecker24", &grid).unwrap();
+//! let white = obs.illuminant_white(&d65.values);
+//! let red = xyz_to_lab(obs.reflectance_to_xyz(&chart.get("red").unwrap().values, &d65.values), white);
+//! let skin = xyz_to_lab(obs.reflectance_to_xyz(&chart.get("dark skin").unwrap().values, &d65.values), white);
+//! assert!((red.l - 40.905).abs() < 1e-3 && red.a > 50.0);
+//! assert!(delta_e_2000(red, skin) > 10.0);
 //! ```
 
 pub mod adaptation;
@@ -37,11 +55,3 @@ pub use spectrum_colour::{
 };
 pub use transfer::{srgb_decode, srgb_encode};
 pub use xyz::{BLACK_CHROMATICITY, Xyy, Xyz, xy_to_xyz, xyy_to_xyz, xyz_to_xy, xyz_to_xyy};
-
-/// CIE D65 from the bundled library on `grid` (constant extension beyond its 300-780 nm table).
-fn bundled_d65(grid: &sharp_spectra::Grid) -> Vec<f64> {
-    // Embedded data, tested by sharp-spectra: failing here is a broken build, not user input.
-    sharp_spectra::library::illuminant("D65", grid)
-        .expect("bundled D65 is readable")
-        .values
-}

@@ -51,7 +51,7 @@ impl RendererRgb {
     /// The convention with CIE D65 (from the bundled library, on the observer's grid) as the
     /// light that defines albedo.
     pub fn new(observer: &Observer, space: &RgbSpace) -> RendererRgb {
-        let d65 = crate::bundled_d65(&observer.grid);
+        let d65 = bundled_d65(&observer.grid);
         // D65 has positive RGB in every bundled space, so this cannot fail for them.
         RendererRgb::with_white(observer, space, &d65)
             .expect("D65 is a valid white in every bundled RGB space")
@@ -116,6 +116,14 @@ impl RendererRgb {
     pub fn emission_matrix(&self) -> &DMatrix<f64> {
         &self.emission_map
     }
+}
+
+/// CIE D65 from the bundled library on `grid` (constant extension beyond its 300-780 nm table).
+fn bundled_d65(grid: &sharp_spectra::Grid) -> Vec<f64> {
+    // Embedded data, tested by sharp-spectra: failing here is a broken build, not user input.
+    sharp_spectra::library::illuminant("D65", grid)
+        .expect("bundled D65 is readable")
+        .values
 }
 
 fn apply(map: &DMatrix<f64>, v: &[f64]) -> [f64; 3] {

@@ -1,6 +1,6 @@
 //! RGB<->XYZ matrices derived from primaries and white (SMPTE RP 177) against colour-science.
 //!
-//! Reference values: colour-science 0.4.7, printed with numpy repr at 17 digits by
+//! Reference values: colour-science 0.4.7, printed as Python float repr (shortest round-trip) by
 //!   colour.normalised_primary_matrix(cs.primaries, cs.whitepoint) and
 //!   np.linalg.inv(...) for cs in colour.RGB_COLOURSPACES['sRGB' | 'ITU-R BT.2020' | 'ACEScg'],
 //! and cs.matrix_RGB_to_XYZ / cs.matrix_XYZ_to_RGB (the registry's own matrices).
@@ -79,20 +79,12 @@ fn srgb_agrees_with_the_iec_published_matrix_to_its_four_decimals() {
 fn rec2020_matches_colour_science() {
     // colour.RGB_COLOURSPACES['ITU-R BT.2020'].matrix_RGB_to_XYZ / matrix_XYZ_to_RGB.
     let npm: M = [
+        [0.6369580483012912, 0.1446169035862084, 0.16888097516417208],
+        [0.262700212011267, 0.6779980715188711, 0.05930171646986195],
         [
-            6.36958048301291213e-01,
-            1.44616903586208406e-01,
-            1.68880975164172081e-01,
-        ],
-        [
-            2.62700212011266976e-01,
-            6.77998071518871148e-01,
-            5.93017164698619523e-02,
-        ],
-        [
-            4.99410657446607422e-17,
-            2.80726930490874452e-02,
-            1.06098505771079088e+00,
+            4.994106574466074e-17,
+            0.028072693049087445,
+            1.0609850577107909,
         ],
     ];
     let inv: M = [

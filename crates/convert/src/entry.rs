@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 /// Light or material.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Role {
     /// An emitter (illuminant).

@@ -11,6 +11,7 @@
 //! hashes, options, tool version), so a build system can skip conversion when nothing changed
 //! ([`is_up_to_date`]); the same inputs always encode to the same bytes.
 
+pub mod bench;
 mod convert;
 mod entry;
 mod error;

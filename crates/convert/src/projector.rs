@@ -39,8 +39,18 @@ impl Projector {
     pub fn project(&self, spectrum: &[f64]) -> Vec<f64> {
         assert_eq!(spectrum.len(), self.n(), "Projector::project: spectrum length");
         let mut out = vec![0.0; self.m()];
-        self.project_batch(spectrum, &mut out);
+        self.project_into(spectrum, &mut out);
         out
+    }
+
+    /// Coefficients of one spectrum into `out` (length m): one matrix-vector product.
+    pub fn project_into(&self, spectrum: &[f64], out: &mut [f64]) {
+        let n = self.n();
+        assert_eq!(spectrum.len(), n, "Projector::project_into: spectrum length");
+        for (j, o) in out.iter_mut().enumerate() {
+            let row = self.pinv.row(j);
+            *o = (0..n).map(|k| row[k] * spectrum[k]).sum();
+        }
     }
 
     /// Coefficients of many spectra: `spectra` holds N spectra of n samples one after another,

@@ -9,19 +9,20 @@ use nalgebra::DMatrix;
 /// The objective with every light x material pair as its own residual.
 pub fn direct_objective(data: &FitData) -> Objective {
     let q = data.q;
-    let b = q.tr_mul(data.materials);
+    let qt = q.transpose(); // `*` is a GEMM, nalgebra's tr_mul a dot loop
+    let b = &qt * data.materials;
     let mut one = Vec::new();
     let mut two = Vec::new();
     for e in data.lights.column_iter() {
-        let light = q.tr_mul(&e);
-        let targets = q.tr_mul(&scale_rows(data.materials, e.as_slice()));
+        let light = &qt * e;
+        let targets = &qt * scale_rows(data.materials, e.as_slice());
         one.push(OneBounceBlock { light: light.clone(), materials: b.clone(), targets });
         if let Some((left, right)) = &data.pairs {
             let products = scale_rows(&left.component_mul(right), e.as_slice());
             two.push(TwoBounceBlock {
                 light,
-                inputs: PairInputs::Explicit { left: q.tr_mul(left), right: q.tr_mul(right) },
-                targets: q.tr_mul(&products),
+                inputs: PairInputs::Explicit { left: &qt * left, right: &qt * right },
+                targets: &qt * &products,
             });
         }
     }

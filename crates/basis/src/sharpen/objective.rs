@@ -261,93 +261,119 @@ impl Objective {
         let mut res = DVector::<f64>::zeros(rows);
         let mut jac = if want_jacobian { Some(DMatrix::<f64>::zeros(rows, mm)) } else { None };
         let mut row = 0;
-        // Fill one residual's rows (r, and its Jacobian through `block_jac(a, b) -> column`).
-        let mut put = |row: usize, r: &[f64], scale: f64, cols: Option<&dyn Fn(usize, usize, &mut [f64])>| {
-            for g in 0..m {
-                res[row + g] = scale * r[g];
-            }
-            if let (Some(j), Some(f)) = (jac.as_mut(), cols) {
-                let mut col = vec![0.0; m];
-                for b in 0..m {
-                    for a in 0..m {
-                        f(a, b, &mut col);
-                        for g in 0..m {
-                            j[(row + g, a + b * m)] = scale * col[g];
-                        }
-                    }
-                }
-            }
-        };
+        // Small m x m products are written as loops: for m <= 12 a general GEMM spends more
+        // time packing than multiplying.
+        let mut a_mat = DMatrix::<f64>::zeros(m, m);
+        let mut b_mat = DMatrix::<f64>::zeros(m, m);
+        let mut c_mat = DMatrix::<f64>::zeros(m, m);
         let s1 = self.one_scale.sqrt();
         for block in &self.one {
             let u = &p * &block.light;
-            let bm = t * diag_mul(&u, &p);
+            if want_jacobian {
+                t_diag_p(t, u.as_slice(), &p, &mut b_mat);
+            }
             for k in 0..block.materials.ncols() {
-                let v = &p * block.materials.column(k);
-                let w = u.component_mul(&v);
-                let r = t * &w - block.targets.column(k);
-                if want_jacobian {
-                    let am = t * diag_mul(&v, &p);
-                    let f = |a: usize, b: usize, col: &mut [f64]| {
-                        for g in 0..m {
-                            col[g] = if g == a { w[b] } else { 0.0 } - am[(g, a)] * u[b] - bm[(g, a)] * v[b];
+                let v = small_mul_vec(&p, block.materials.column(k).as_slice());
+                let w: Vec<f64> = (0..m).map(|g| u[g] * v[g]).collect();
+                let r = residual(t, &w, block.targets.column(k).as_slice());
+                for g in 0..m {
+                    res[row + g] = s1 * r[g];
+                }
+                if let Some(j) = jac.as_mut() {
+                    t_diag_p(t, &v, &p, &mut a_mat);
+                    for b in 0..m {
+                        for a in 0..m {
+                            let mut col = j.column_mut(a + b * m);
+                            for g in 0..m {
+                                col[row + g] = -s1 * (a_mat[(g, a)] * u[b] + b_mat[(g, a)] * v[b]);
+                            }
+                            col[row + a] += s1 * w[b];
                         }
-                    };
-                    put(row, r.as_slice(), s1, Some(&f));
-                } else {
-                    put(row, r.as_slice(), s1, None);
+                    }
                 }
                 row += m;
             }
         }
         let s2 = (self.two_scale * self.two_bounce_weight).sqrt();
+        let mut x = vec![0.0; m * mm];
         for block in &self.two {
             let u = &p * &block.light;
             match &block.inputs {
                 PairInputs::Compressed { ys } => {
                     for (k, y) in ys.iter().enumerate() {
-                        let mk = &p * y * p.transpose();
-                        let h = mk.diagonal();
-                        let w = u.component_mul(&h);
-                        let r = t * &w - block.targets.column(k);
-                        if want_jacobian {
-                            let am = t * diag_mul(&h, &p);
-                            let cs: Vec<DMatrix<f64>> =
-                                (0..m).map(|a| t * diag_mul(&u.component_mul(&p.column(a)), &mk)).collect();
-                            let f = |a: usize, b: usize, col: &mut [f64]| {
-                                for g in 0..m {
-                                    col[g] = if g == a { w[b] } else { 0.0 } - am[(g, a)] * u[b] - 2.0 * cs[a][(g, b)];
+                        // M = P Y P^T, h = diag(M)
+                        small_mul(&p, y, &mut c_mat);
+                        let mut mk = DMatrix::<f64>::zeros(m, m);
+                        for cc in 0..m {
+                            for rr in 0..m {
+                                let mut acc = 0.0;
+                                for q in 0..m {
+                                    acc += c_mat[(rr, q)] * p[(cc, q)];
                                 }
-                            };
-                            put(row, r.as_slice(), s2, Some(&f));
-                        } else {
-                            put(row, r.as_slice(), s2, None);
+                                mk[(rr, cc)] = acc;
+                            }
+                        }
+                        let h: Vec<f64> = (0..m).map(|g| mk[(g, g)]).collect();
+                        let w: Vec<f64> = (0..m).map(|g| u[g] * h[g]).collect();
+                        let r = residual(t, &w, block.targets.column(k).as_slice());
+                        for g in 0..m {
+                            res[row + g] = s2 * r[g];
+                        }
+                        if let Some(j) = jac.as_mut() {
+                            t_diag_p(t, &h, &p, &mut a_mat);
+                            // X(g, a, b) = 2 sum_c T[g,c] u_c P[c,a] M[c,b]
+                            x.iter_mut().for_each(|v| *v = 0.0);
+                            for c in 0..m {
+                                for b in 0..m {
+                                    for a in 0..m {
+                                        let z = 2.0 * u[c] * p[(c, a)] * mk[(c, b)];
+                                        let base = (a + b * m) * m;
+                                        for g in 0..m {
+                                            x[base + g] += t[(g, c)] * z;
+                                        }
+                                    }
+                                }
+                            }
+                            for b in 0..m {
+                                for a in 0..m {
+                                    let base = (a + b * m) * m;
+                                    let mut col = j.column_mut(a + b * m);
+                                    for g in 0..m {
+                                        col[row + g] = -s2 * (a_mat[(g, a)] * u[b] + x[base + g]);
+                                    }
+                                    col[row + a] += s2 * w[b];
+                                }
+                            }
                         }
                         row += m;
                     }
                 }
                 PairInputs::Explicit { left, right } => {
                     for k in 0..left.ncols() {
-                        let vl = &p * left.column(k);
-                        let vr = &p * right.column(k);
-                        let h = vl.component_mul(&vr);
-                        let w = u.component_mul(&h);
-                        let r = t * &w - block.targets.column(k);
-                        if want_jacobian {
-                            let am = t * diag_mul(&h, &p);
-                            let bl = t * diag_mul(&u.component_mul(&vl), &p);
-                            let br = t * diag_mul(&u.component_mul(&vr), &p);
-                            let f = |a: usize, b: usize, col: &mut [f64]| {
-                                for g in 0..m {
-                                    col[g] = if g == a { w[b] } else { 0.0 }
-                                        - am[(g, a)] * u[b]
-                                        - br[(g, a)] * vl[b]
-                                        - bl[(g, a)] * vr[b];
+                        let vl = small_mul_vec(&p, left.column(k).as_slice());
+                        let vr = small_mul_vec(&p, right.column(k).as_slice());
+                        let h: Vec<f64> = (0..m).map(|g| vl[g] * vr[g]).collect();
+                        let w: Vec<f64> = (0..m).map(|g| u[g] * h[g]).collect();
+                        let r = residual(t, &w, block.targets.column(k).as_slice());
+                        for g in 0..m {
+                            res[row + g] = s2 * r[g];
+                        }
+                        if let Some(j) = jac.as_mut() {
+                            t_diag_p(t, &h, &p, &mut a_mat);
+                            let ul: Vec<f64> = (0..m).map(|g| u[g] * vl[g]).collect();
+                            let ur: Vec<f64> = (0..m).map(|g| u[g] * vr[g]).collect();
+                            t_diag_p(t, &ul, &p, &mut b_mat);
+                            t_diag_p(t, &ur, &p, &mut c_mat);
+                            for b in 0..m {
+                                for a in 0..m {
+                                    let mut col = j.column_mut(a + b * m);
+                                    for g in 0..m {
+                                        col[row + g] = -s2
+                                            * (a_mat[(g, a)] * u[b] + c_mat[(g, a)] * vl[b] + b_mat[(g, a)] * vr[b]);
+                                    }
+                                    col[row + a] += s2 * w[b];
                                 }
-                            };
-                            put(row, r.as_slice(), s2, Some(&f));
-                        } else {
-                            put(row, r.as_slice(), s2, None);
+                            }
                         }
                         row += m;
                     }
@@ -380,6 +406,60 @@ impl Objective {
         Some((res, jac))
     }
 }
+
+/// `out = T diag(d) P` (m x m, loops).
+fn t_diag_p(t: &DMatrix<f64>, d: &[f64], p: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let m = t.nrows();
+    out.fill(0.0);
+    for a in 0..m {
+        for c in 0..m {
+            let z = d[c] * p[(c, a)];
+            if z != 0.0 {
+                for g in 0..m {
+                    out[(g, a)] += t[(g, c)] * z;
+                }
+            }
+        }
+    }
+}
+
+/// `out = A B` for small square matrices (loops).
+fn small_mul(a: &DMatrix<f64>, b: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let m = a.nrows();
+    out.fill(0.0);
+    for c in 0..m {
+        for k in 0..m {
+            let z = b[(k, c)];
+            for g in 0..m {
+                out[(g, c)] += a[(g, k)] * z;
+            }
+        }
+    }
+}
+
+/// `A x` for a small square A (loops).
+fn small_mul_vec(a: &DMatrix<f64>, x: &[f64]) -> Vec<f64> {
+    let m = a.nrows();
+    let mut out = vec![0.0; m];
+    for (k, &z) in x.iter().enumerate() {
+        for g in 0..m {
+            out[g] += a[(g, k)] * z;
+        }
+    }
+    out
+}
+
+/// `T w - c`.
+fn residual(t: &DMatrix<f64>, w: &[f64], c: &[f64]) -> Vec<f64> {
+    let mut r: Vec<f64> = c.iter().map(|x| -x).collect();
+    for (k, &z) in w.iter().enumerate() {
+        for g in 0..r.len() {
+            r[g] += t[(g, k)] * z;
+        }
+    }
+    r
+}
+
 
 /// `diag(d) x`.
 fn diag_mul(d: &DVector<f64>, x: &DMatrix<f64>) -> DMatrix<f64> {

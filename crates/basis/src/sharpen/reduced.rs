@@ -25,14 +25,15 @@ use nalgebra::DMatrix;
 /// for every T up to rounding.
 pub fn reduced_objective(data: &FitData) -> Objective {
     let q = data.q;
+    let qt = q.transpose(); // `*` is a GEMM, nalgebra's tr_mul a dot loop
     let m = q.ncols();
-    let b = q.tr_mul(data.materials);
-    let pair_coeffs = data.pairs.as_ref().map(|(l, r)| (q.tr_mul(l), q.tr_mul(r), l.component_mul(r)));
+    let b = &qt * data.materials;
+    let pair_coeffs = data.pairs.as_ref().map(|(l, r)| (&qt * l, &qt * r, l.component_mul(r)));
     let mut one = Vec::new();
     let mut two = Vec::new();
     for e in data.lights.column_iter() {
-        let light = q.tr_mul(&e);
-        let c = q.tr_mul(&scale_rows(data.materials, e.as_slice()));
+        let light = &qt * e;
+        let c = &qt * scale_rows(data.materials, e.as_slice());
         let x = stack(&b, &c);
         let l = compress_columns(&x);
         one.push(OneBounceBlock {
@@ -41,7 +42,7 @@ pub fn reduced_objective(data: &FitData) -> Objective {
             targets: l.rows(m, m).into_owned(),
         });
         if let Some((bl, br, products)) = &pair_coeffs {
-            let c2 = q.tr_mul(&scale_rows(products, e.as_slice()));
+            let c2 = &qt * scale_rows(products, e.as_slice());
             let packed = pack_pairs(bl, br);
             let l = compress_columns(&stack(&packed, &c2));
             let np = packed.nrows();

@@ -1,12 +1,15 @@
 //! Nonlinear refinement of T, with T flattened column-major into m^2 parameters:
 //!
-//! - [`refine`]: Levenberg-Marquardt (the `levenberg-marquardt` crate, a port of MINPACK's
-//!   `lmder`) on the residual vector and Jacobian of [`Objective::residuals`]. The objective
-//!   is a small-residual nonlinear least-squares problem whose Hessian is badly conditioned,
-//!   where Gauss-Newton steps converge in tens of iterations and quasi-Newton methods need
-//!   thousands; this is the solver `fit_basis` uses.
+//! - [`refine`]: Levenberg-Marquardt on the normal equations `(J^T J + mu D) d = -J^T r`
+//!   (Marquardt scaling D = diag(J^T J), Nielsen's damping update) with the residuals and
+//!   Jacobian of [`Objective::residuals`]. The objective is a small-residual nonlinear
+//!   least-squares problem, where Gauss-Newton-type steps converge in tens of iterations;
+//!   this is the solver `fit_basis` uses. It forms `J^T J` with one matrix product (m^4
+//!   entries, e.g. 64 x 64 at m = 8) instead of a pivoted QR of the tall J, which made the
+//!   `levenberg-marquardt` crate (MINPACK `lmder`) spend 57 % of a fit in its QR.
+//! - [`refine_minpack`]: the `levenberg-marquardt` crate on the same residuals, and
 //! - [`refine_lbfgs`]: L-BFGS with a More-Thuente line search (argmin) on cost and
-//!   gradient, kept as an independent check of the gradient path.
+//!   gradient; both kept as independent references that the tests hold `refine` to.
 
 use super::objective::{Evaluation, Objective};
 use argmin::core::{CostFunction, Error, Executor, Gradient, State};
@@ -179,9 +182,9 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for LmProblem<'_> {
     }
 }
 
-/// Minimise `objective` from `start` with Levenberg-Marquardt. Returns the best T visited,
-/// its evaluation and the number of residual evaluations; `None` if the start is singular.
-pub fn refine(objective: &Objective, start: &DMatrix<f64>, opts: &LmOptions) -> Option<(DMatrix<f64>, Evaluation, u64)> {
+/// Minimise `objective` from `start` with the `levenberg-marquardt` crate (MINPACK). Returns
+/// the best T visited, its evaluation and the number of residual evaluations.
+pub fn refine_minpack(objective: &Objective, start: &DMatrix<f64>, opts: &LmOptions) -> Option<(DMatrix<f64>, Evaluation, u64)> {
     objective.evaluate(start, false)?;
     let best = RefCell::new(None);
     let problem = LmProblem { objective, params: DVector::from_column_slice(start.as_slice()), best: &best };
@@ -195,4 +198,74 @@ pub fn refine(objective: &Objective, start: &DMatrix<f64>, opts: &LmOptions) -> 
     let t = DMatrix::from_column_slice(objective.m, objective.m, params.as_slice());
     let (eval, _) = objective.evaluate(&t, false)?;
     Some((t, eval, report.number_of_evaluations as u64))
+}
+
+/// Minimise `objective` from `start` with Levenberg-Marquardt on the normal equations.
+/// Returns the best T, its evaluation and the number of Jacobians computed; `None` if the
+/// start is singular. Deterministic: no randomness, no threads.
+pub fn refine(objective: &Objective, start: &DMatrix<f64>, opts: &LmOptions) -> Option<(DMatrix<f64>, Evaluation, u64)> {
+    let m = objective.m;
+    let np = m * m;
+    let max_iters = (opts.patience * (np + 1)).max(1);
+    let mut x = DVector::from_column_slice(start.as_slice());
+    let as_t = |x: &DVector<f64>| DMatrix::from_column_slice(m, m, x.as_slice());
+    let (mut r, j) = objective.residuals(&as_t(&x), true)?;
+    let mut j = j?;
+    let mut cost = r.norm_squared();
+    let jt = j.transpose(); // nalgebra's tr_mul is a dot-product loop; `*` is a GEMM
+    let mut jtj = &jt * &j;
+    let mut g = &jt * &r;
+    let mut mu = 1e-3 * jtj.diagonal().max();
+    let mut nu = 2.0;
+    let mut jacobians = 1u64;
+    let mut evaluations = 0usize;
+    while evaluations < max_iters {
+        // Marquardt scaling, floored so that a parameter with no influence still gets damping
+        let dmax = jtj.diagonal().max();
+        let mut a = jtj.clone();
+        for i in 0..np {
+            a[(i, i)] += mu * jtj[(i, i)].max(1e-12 * dmax);
+        }
+        let Some(chol) = a.cholesky() else {
+            mu *= nu;
+            nu *= 2.0;
+            evaluations += 1;
+            continue;
+        };
+        let step = -chol.solve(&g);
+        let x_new = &x + &step;
+        evaluations += 1;
+        let trial = objective.residuals(&as_t(&x_new), false);
+        let new_cost = trial.as_ref().map_or(f64::INFINITY, |(rn, _)| rn.norm_squared());
+        // predicted reduction of ||r||^2 by the linear model: -(2 g.d + d^T JtJ d)
+        let predicted = -(2.0 * g.dot(&step) + step.dot(&(&jtj * &step)));
+        let rho = if predicted > 0.0 { (cost - new_cost) / predicted } else { -1.0 };
+        if rho > 0.0 && new_cost.is_finite() {
+            let improvement = cost - new_cost;
+            x = x_new;
+            let Some((rn, Some(jn))) = objective.residuals(&as_t(&x), true) else { break };
+            r = rn;
+            j = jn;
+            jacobians += 1;
+            cost = new_cost;
+            let jt = j.transpose();
+            jtj = &jt * &j;
+            g = &jt * &r;
+            mu *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
+            nu = 2.0;
+            let small_step = step.norm() <= opts.tol * (x.norm() + opts.tol);
+            if improvement <= opts.tol * cost || small_step {
+                break;
+            }
+        } else {
+            mu *= nu;
+            nu *= 2.0;
+            if !mu.is_finite() || mu > 1e30 * dmax.max(1e-300) {
+                break;
+            }
+        }
+    }
+    let t = as_t(&x);
+    let (eval, _) = objective.evaluate(&t, false)?;
+    Some((t, eval, jacobians))
 }

@@ -5,7 +5,7 @@ use super::direct::direct_objective;
 use super::drew_finlayson::df_directions;
 use super::objective::Objective;
 use super::reduced::reduced_objective;
-use super::refine::{refine, refine_lbfgs, LmOptions, RefineOptions};
+use super::refine::{refine, refine_lbfgs, refine_minpack, LmOptions, RefineOptions};
 use super::starts::{box_directions, equal_bands, scale_columns};
 use super::test_data::{lights, materials, N};
 use super::FitData;
@@ -144,6 +144,11 @@ fn reduced_and_direct_reach_the_same_minimum_from_the_same_start() {
     let (_, r, _) = refine(&reduced, &start, &lm).unwrap();
     assert!(d.total < 0.5 * s0, "the solve should improve on the start: {s0} -> {}", d.total);
     assert!(rel(d.total, r.total) < 1e-6, "LM: direct {} vs reduced {}", d.total, r.total);
+    // the MINPACK implementation (levenberg-marquardt crate) agrees on both
+    let (_, dm, _) = refine_minpack(&direct, &start, &lm).unwrap();
+    let (_, rm, _) = refine_minpack(&reduced, &start, &lm).unwrap();
+    assert!(rel(dm.total, rm.total) < 1e-6, "MINPACK: direct {} vs reduced {}", dm.total, rm.total);
+    assert!(rel(dm.total, d.total) < 1e-6, "MINPACK {} vs LM {}", dm.total, d.total);
     // L-BFGS on the gradient path reaches the same minimum (looser: first-order method)
     let opts = RefineOptions { max_iters: 5000, ..RefineOptions::default() };
     let (_, dl, _) = refine_lbfgs(&direct, &start, &opts).unwrap();

@@ -1,21 +1,139 @@
-//! `sharp convert` (not yet implemented).
+//! `sharp convert`: scene lights, materials and textures to sharp coefficients (the
+//! build-pipeline step), and `sharp bench convert`.
 
+use crate::output::{warn, write_atomic};
+use anyhow::{bail, Context};
+use sharp_bundle::Bundle;
+use sharp_convert::{convert, is_up_to_date, ConvertRequest, Projector, TableFormat};
+use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// Table encoding.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum Format {
+    /// Pretty JSON with the manifest.
+    Json,
+    /// Little-endian binary (layout in docs/CODEGEN.md).
+    Bin,
+    /// CSV with a manifest comment line.
+    Csv,
+}
 
 /// Arguments of `sharp convert`.
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The `.sharp` bundle.
+    pub bundle: PathBuf,
+    /// Materials: names inside the bundle, spectra files (CSV, JSON, CGATS), or library
+    /// reflectance sets (colorchecker24, ...).
+    #[arg(long, num_args = 1..)]
+    pub materials: Vec<String>,
+    /// Lights: names inside the bundle, spectra files, or library illuminants (D65, F2, ...).
+    #[arg(long, num_args = 1..)]
+    pub lights: Vec<String>,
+    /// Output table (written atomically).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Table encoding.
+    #[arg(long, value_enum, default_value = "json")]
+    pub format: Format,
+    /// Fail on any warning, including inputs outside the bundle's fit.
+    #[arg(long)]
+    pub strict: bool,
+    /// Do nothing when OUT's manifest matches the current bundle, inputs and options.
+    #[arg(long)]
+    pub if_changed: bool,
+}
 
 /// Runs `sharp convert`.
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`sharp convert` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if args.materials.is_empty() && args.lights.is_empty() {
+        bail!("nothing to convert: give --materials and/or --lights");
+    }
+    let bundle = Bundle::read(&args.bundle).with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
+    let request = ConvertRequest {
+        bundle_path: args.bundle.clone(),
+        materials: args.materials,
+        lights: args.lights,
+        format: match args.format {
+            Format::Json => TableFormat::Json,
+            Format::Bin => TableFormat::Bin,
+            Format::Csv => TableFormat::Csv,
+        },
+        strict: args.strict,
+    };
+    if args.if_changed && args.out.is_file() {
+        let manifest = request.manifest(&bundle)?;
+        let existing = std::fs::read(&args.out).with_context(|| format!("{}: cannot read", args.out.display()))?;
+        if is_up_to_date(&existing, &manifest) {
+            eprintln!("up to date: {}", args.out.display());
+            return Ok(ExitCode::SUCCESS);
+        }
+    }
+    let output = convert(&bundle, &request)?;
+    for w in &output.warnings {
+        warn(w);
+    }
+    for (path, bytes) in &output.textures {
+        write_atomic(path, bytes)?;
+    }
+    // The table goes last: its manifest then only ever describes outputs that exist.
+    write_atomic(&args.out, &output.table)?;
+    let outside = output.entries.iter().filter(|e| !e.in_fit).count();
+    eprintln!(
+        "wrote {} ({} entries, {} outside the fit, {} textures)",
+        args.out.display(),
+        output.entries.len(),
+        outside,
+        output.textures.len()
+    );
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Arguments of `sharp bench convert`.
 #[derive(clap::Args)]
-pub struct BenchArgs {}
+pub struct BenchArgs {
+    /// Bundle whose pseudoinverse is used; without it, a 6 x 61 matrix (m = 6 on 400:700:5).
+    #[arg(long)]
+    pub bundle: Option<PathBuf>,
+    /// Spectra converted per run.
+    #[arg(long, default_value_t = 1_000_000)]
+    pub count: usize,
+    /// Spectra per matrix-matrix product.
+    #[arg(long, default_value_t = 4096)]
+    pub batch: usize,
+    /// Runs (the best is reported).
+    #[arg(long, default_value_t = 3)]
+    pub runs: usize,
+}
 
 /// Runs `sharp bench convert`.
-pub fn run_bench(_args: BenchArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`sharp bench convert` is not implemented yet")
+pub fn run_bench(args: BenchArgs) -> anyhow::Result<ExitCode> {
+    if args.count == 0 || args.batch == 0 || args.runs == 0 {
+        bail!("--count, --batch and --runs must be positive");
+    }
+    let (projector, what) = match &args.bundle {
+        Some(p) => {
+            let b = Bundle::read(p).with_context(|| format!("{}: cannot read bundle", p.display()))?;
+            (Projector::from_bundle(&b), p.display().to_string())
+        }
+        None => (
+            Projector::new(nalgebra::DMatrix::from_fn(6, 61, |r, c| ((r * 61 + c) as f64 * 0.37).sin() * 0.1)),
+            "synthetic m = 6, n = 61".to_string(),
+        ),
+    };
+    // A pool of 65536 distinct spectra (32 MB at n = 61), cycled: larger than the caches, so
+    // memory traffic is part of the measurement.
+    let t = sharp_convert::bench::measure(&projector, args.count, 65_536, args.batch, args.runs);
+    println!("sharp bench convert: {} spectra, n = {}, m = {} ({what}), one thread, best of {}", t.spectra, t.n, t.m, args.runs);
+    println!("| path | spectra/s per core |");
+    println!("|---|---|");
+    println!("| batched ({} spectra per matrix-matrix product) | {:.3e} |", t.batch, t.batched_per_second);
+    println!("| one matrix-vector product per spectrum | {:.3e} |", t.single_per_second);
+    if cfg!(debug_assertions) {
+        println!("note: this binary has debug assertions on; build with --release for representative numbers");
+    }
+    let rel = (t.checksum_batched - t.checksum_single).abs() / t.checksum_single.abs().max(1e-300);
+    println!("(output sums agree to {rel:.1e} relative: {:.6e} vs {:.6e})", t.checksum_batched, t.checksum_single);
+    Ok(ExitCode::SUCCESS)
 }

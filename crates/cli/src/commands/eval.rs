@@ -8,7 +8,9 @@ use crate::output;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
-use sharp_basis::evaluate::{evaluate, Baseline, EvalOptions, LabReference, DEFAULT_TWO_BOUNCE_PAIRS};
+use sharp_basis::evaluate::{
+    evaluate, Baseline, EvalOptions, LabReference, DEFAULT_PAIR_SEED, DEFAULT_TWO_BOUNCE_PAIRS,
+};
 use sharp_basis::{BounceErrors, LightErrors};
 use sharp_bundle::Bundle;
 use sharp_colour::Observer;
@@ -36,9 +38,10 @@ pub struct Args {
     /// Number of two-bounce material pairs (0 skips two bounces) [default: 20000].
     #[arg(long)]
     pub pairs: Option<usize>,
-    /// Seed of the pair sampler [default: 0].
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// Seed of the pair sampler [default: 1]. Without --seed and --pairs, on exactly the
+    /// bundle's own materials, the bundle's stored pairs are used (reproducing its report).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Print the results as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -91,10 +94,16 @@ pub fn run(args: Args) -> Result<ExitCode> {
         ));
     }
 
+    let own_materials = materials.names().len() == bundle.materials().len()
+        && materials.names().iter().zip(bundle.materials()).all(|(a, b)| *a == b.name);
+    let explicit_pairs = (own_materials && args.seed.is_none() && args.pairs.is_none())
+        .then(|| bundle.two_bounce_pairs().iter().map(|&(j, k)| (j as usize, k as usize)).collect::<Vec<_>>())
+        .filter(|p| !p.is_empty());
     let opts = EvalOptions {
         lab_reference,
         two_bounce_pairs: args.pairs.unwrap_or(DEFAULT_TWO_BOUNCE_PAIRS),
-        pair_seed: args.seed,
+        pair_seed: args.seed.unwrap_or(DEFAULT_PAIR_SEED),
+        explicit_pairs,
         baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::Full],
     };
     let spin = Spinner::new("evaluating");
@@ -204,8 +213,13 @@ pub(crate) fn error_table(per_light: &[LightErrors], m: usize) -> String {
     ));
     for l in per_light {
         s.push_str(&format!("{:<18} {:<16} {}\n", l.light, format!("sharp m={m}"), stats_cells(&l.sharp)));
-        for (name, b) in &l.baselines {
-            s.push_str(&format!("{:<18} {:<16} {}\n", "", name, stats_cells(b)));
+        // The usual baselines in a fixed order, then any others by name.
+        let known = ["rgb", "pca", "drew-finlayson", "full"];
+        let others = l.baselines.keys().filter(|k| !known.contains(&k.as_str()));
+        for name in known.iter().map(|k| k.to_string()).chain(others.cloned()) {
+            if let Some(b) = l.baselines.get(&name) {
+                s.push_str(&format!("{:<18} {:<16} {}\n", "", name, stats_cells(b)));
+            }
         }
     }
     s

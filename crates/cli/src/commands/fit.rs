@@ -221,6 +221,7 @@ fn settings(args: &Args) -> Result<Settings> {
         lab_reference,
         two_bounce_pairs: args.pairs.unwrap_or(DEFAULT_TWO_BOUNCE_PAIRS),
         pair_seed: fit.seed,
+        explicit_pairs: None,
         baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::Full],
     };
     Ok(Settings {
