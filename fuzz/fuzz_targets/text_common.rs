@@ -1,5 +1,7 @@
-//! Shared by the text-parser targets: read the bytes as one forced format, and bring every
-//! spectrum that reads onto two grids, so the resampler sees whatever the parser accepts.
+//! Shared by the text-parser targets and by the regression test
+//! `crates/cli/tests/robust_fuzz_regressions.rs` (which replays `fuzz/regressions/`): read
+//! the bytes as one forced format, and bring every spectrum that reads onto two grids, so the
+//! resampler sees whatever the parser accepts.
 
 use sharp_spectra::ingest::{read_bytes, Format, IngestOptions, Scale};
 use sharp_spectra::resample::{to_grid, ResampleOptions};

@@ -107,7 +107,7 @@ fn main() {
                     "{scene:5} m={m} w2={w2:<5} {:>6.3}s cond={:7.2} cost1={:.3e} cost2={:.3e} |",
                     secs, out.cond_t, out.cost_one_bounce, out.cost_two_bounce
                 );
-                for (k, &c) in cols.iter().enumerate() {
+                for (k, &c) in cols.iter().enumerate().filter(|_| !args.iter().any(|a| a == "--no-eval")) {
                     let (one, two) = errors(&out.basis, &obs, l.column(c).as_slice(), &s);
                     print!(
                         " {}: 1b {:.2}/{:.2}/{:.2} 2b {:.2}/{:.2}/{:.2} |",

@@ -26,7 +26,9 @@ fn path_str(p: &Path) -> &str {
 /// Fits ColorChecker under D65 at m = 4 with a small pair sample and returns (bundle, report).
 fn small_fit(dir: &Path, name: &str, extra: &[&str]) -> (PathBuf, Value) {
     let out = dir.join(name);
-    let mut args = vec!["fit", "--lights", "D65", "--materials", "colorchecker24", "--m", "4", "--pairs", "200"];
+    let m = if extra.contains(&"--m") { vec![] } else { vec!["--m", "4"] };
+    let mut args = vec!["fit", "--lights", "D65", "--materials", "colorchecker24", "--pairs", "200"];
+    args.extend_from_slice(&m);
     args.extend_from_slice(extra);
     args.extend_from_slice(&["--out", path_str(&out), "--json"]);
     let stdout = ok(&sharp(&args));
@@ -108,7 +110,11 @@ fn m_auto_says_why_it_stopped() {
 #[test]
 fn config_file_supplies_options_with_paths_relative_to_it() {
     let dir = tempfile::tempdir().unwrap();
-    let csv = "wavelength_nm,flat,ramp\n380,0.5,0.1\n550,0.5,0.5\n780,0.5,0.9\n";
+    // 380-780 nm every 20 nm: flat 0.5 and a ramp 0.1 -> 0.9.
+    let mut csv = String::from("wavelength_nm,flat,ramp\n");
+    for w in (380..=780).step_by(20) {
+        csv.push_str(&format!("{w},0.5,{:.2}\n", 0.1 + 0.8 * (w - 380) as f64 / 400.0));
+    }
     std::fs::write(dir.path().join("mats.csv"), csv).unwrap();
     std::fs::write(
         dir.path().join("fit.toml"),
@@ -124,8 +130,9 @@ fn config_file_supplies_options_with_paths_relative_to_it() {
     assert_eq!(r["materials"].as_array().unwrap().len(), 26);
     let file_input = &r["inputs"][3];
     assert!(file_input["path"].as_str().unwrap().ends_with("mats.csv"));
-    // The hash of the file's bytes (sha256 of the csv above, computed with Python hashlib).
-    assert_eq!(file_input["sha256"], "1d5a63b9132664c652c5851cb73a37063c77c0d4a947ea9f610f575e6c8119a9");
+    // The hash of the file's bytes: hashlib.sha256 of the same text built in Python
+    // ("".join(f"{w},0.5,{0.1+0.8*(w-380)/400:.2f}\\n" for w in range(380,781,20)) after the header).
+    assert_eq!(file_input["sha256"], "3ca69b3097db6a0779bb170c3aa8fec833d74278c27975d84563dd02ac2e8f8f");
 }
 
 fn assert_fails_cleanly(args: &[&str], out: &Path, expect: &[&str]) {
@@ -161,7 +168,7 @@ fn bad_inputs_give_clear_errors_and_no_output() {
     run(&["--lights", "D65", "--materials", "colorchecker24", "--m", "62"], &["m = 62"]);
     run(&["--lights", "D65", "--materials", "colorchecker24", "--bounces", "3"], &["--bounces"]);
     run(&["--lights", "D65", "--materials", "colorchecker24", "--solver", "magic"], &["magic"]);
-    run(&["--lights", "D65", "--materials", "colorchecker24", "--target-de", "-1", "--m", "auto"], &["--target-de"]);
+    run(&["--lights", "D65", "--materials", "colorchecker24", "--target-de=-1", "--m", "auto"], &["--target-de"]);
     run(&["--lights", "D65", "--materials", "colorchecker24", "--lab-reference", "d50"], &["d50"]);
     run(&["--lights", "D65", "--materials", "colorchecker24", "--grid", "700:400:5"], &["--grid"]);
     run(&["--materials", "colorchecker24"], &["no lights"]);

@@ -73,10 +73,12 @@ impl Grid {
         if (steps - steps.round()).abs() * step_nm > 1e-6 {
             return Err(invalid("end - start must be a whole number of steps"));
         }
-        let len = steps.round() as usize + 1;
-        if len > 100_000 {
+        // Checked before the cast: a tiny step gives a step count beyond usize (fuzzing found
+        // `400:700:1e-20` overflowing `as usize + 1`).
+        if steps.round() >= 100_000.0 {
             return Err(invalid("more than 100000 samples"));
         }
+        let len = steps.round() as usize + 1;
         Ok(Grid { start_nm, step_nm, len })
     }
 

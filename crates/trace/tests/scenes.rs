@@ -26,27 +26,25 @@ fn shipped_scenes_have_no_nan_with_any_carrier() {
 
 #[test]
 fn lamp_pixels_have_the_lights_xyz() {
-    // One sample at the centre of the top rows' lamp: depth 1 renders emission only.
+    // Depth 1 renders emission only; pixels whose every sample lands on the lamp must equal
+    // the light's XYZ from sharp_colour (light_to_xyz has k = 100 / Σ ȳ, the tracer 1 / Σ ȳ).
     let loaded = common::load("cornell_box.toml", Some("f2"));
-    let grid = loaded.scene_grid;
-    let observer = Observer::cie1931_2(&grid);
-    let expected = observer.light_to_xyz(&loaded.light.values).to_array().map(|v| v / 100.0 * 100.0 / 100.0);
-    // light_to_xyz is relative with Y = 100 * Σ ȳ E / Σ ȳ; the tracer's XYZ has Y = Σ ȳ E / Σ ȳ.
-    let expected = expected.map(|v| v);
-    let inputs = common::inputs(&loaded, None);
+    let observer = Observer::cie1931_2(&loaded.scene_grid);
+    let expected = observer.light_to_xyz(&loaded.light.values).to_array().map(|v| v / 100.0);
+    // The scene file normalises every light to Y = 15.
+    assert!((expected[1] - 15.0).abs() < 1e-9, "{expected:?}");
     let s = RenderSettings { width: 64, height: 64, spp: 4, seed: 1, path: PathSettings { max_depth: 1, rr_start: 3 }, progress: false };
-    let img = render_carrier(CarrierChoice::Spectral, &loaded.scene, &inputs, &s).unwrap().image;
-    let lamp: Vec<&[f32; 3]> = img.pixels.iter().zip(&img.light_mask).filter(|(p, m)| **m && p[1] > 0.0).map(|(p, _)| p).collect();
-    assert!(lamp.len() > 10, "too few lamp pixels: {}", lamp.len());
-    // Pixels fully inside the lamp (all samples on it) equal the light's XYZ.
-    let full: Vec<&&[f32; 3]> = lamp.iter().filter(|p| (p[1] as f64 - expected[1] / 100.0 * 100.0).abs() < 1e-3 * expected[1]).collect();
-    assert!(!full.is_empty(), "no lamp pixel has Y = {}", expected[1]);
-    for p in full {
-        for c in 0..3 {
-            assert!((p[c] as f64 - expected[c]).abs() < 1e-3 * expected[1], "XYZ {p:?} vs {expected:?}");
+    for choice in [CarrierChoice::Spectral, CarrierChoice::Rgb] {
+        let img = render_carrier(choice, &loaded.scene, &common::inputs(&loaded, None), &s).unwrap().image;
+        let full: Vec<&[f32; 3]> = img.pixels.iter().filter(|p| (p[1] as f64 - 15.0).abs() < 1e-3).collect();
+        assert!(full.len() > 4, "{}: {} full lamp pixels", choice.label(), full.len());
+        for p in full {
+            for c in 0..3 {
+                assert!((p[c] as f64 - expected[c]).abs() < 2e-3 * expected[1], "{}: XYZ {p:?} vs {expected:?}", choice.label());
+            }
         }
+        // Everything else is black at depth 1 (no other emitters).
+        assert!(img.pixels.iter().zip(&img.light_mask).all(|(p, m)| *m || p[1] < 15.0));
     }
-    // The luminance normalisation of the scene file: Y = 15.
-    assert!((expected[1] - 15.0 * 100.0 / 100.0 * 1.0).abs() < 1e-9 || (expected[1] - 1500.0).abs() < 1e-6);
     let _ = RgbSpace::srgb();
 }

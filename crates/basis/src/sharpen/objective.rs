@@ -461,10 +461,6 @@ fn residual(t: &DMatrix<f64>, w: &[f64], c: &[f64]) -> Vec<f64> {
 }
 
 
-/// `diag(d) x`.
-fn diag_mul(d: &DVector<f64>, x: &DMatrix<f64>) -> DMatrix<f64> {
-    scale_rows(x, d)
-}
 
 /// Penalty strength rho. Costs are relative energies (typically 1e-5..1e-2), so rho = 10
 /// makes exceeding `max_cond` by 1 % cost about 1e-3, more than any residual gain seen, while
