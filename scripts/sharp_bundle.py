@@ -291,6 +291,38 @@ def parse(data: bytes, path: str = "<memory>") -> Bundle:
     )
 
 
+def split_sections(data: bytes):
+    """(major, minor, [(tag, payload), ...]) of a file whose checksum is valid (for tools and
+    tests that rewrite a section)."""
+    major, minor, count = struct.unpack_from("<HHI", data, 8)
+    out = []
+    for i in range(count):
+        e = HEADER_LEN + ENTRY_LEN * i
+        off, length = struct.unpack_from("<QQ", data, e + 8)
+        out.append((data[e:e + 4].decode("ascii"), data[off:off + length]))
+    return major, minor, out
+
+
+def assemble(major: int, minor: int, sections) -> bytes:
+    """Lays out a file as docs/FORMAT.md specifies: header, table, 8-byte aligned sections,
+    CRC-32. With the sections of a file in table order this reproduces it byte for byte."""
+    align = lambda x: (x + 7) // 8 * 8  # noqa: E731
+    pos = align(HEADER_LEN + ENTRY_LEN * len(sections))
+    offsets = []
+    for _, payload in sections:
+        offsets.append(pos)
+        pos = align(pos + len(payload))
+    total = pos + 4
+    out = bytearray(MAGIC + struct.pack("<HHIQ", major, minor, len(sections), total))
+    for (tag, payload), off in zip(sections, offsets):
+        out += tag.encode("ascii") + struct.pack("<IQQ", 0, off, len(payload))
+    for (_, payload), off in zip(sections, offsets):
+        out += b"\0" * (off - len(out)) + payload
+    out += b"\0" * (total - 4 - len(out))
+    out += struct.pack("<I", zlib.crc32(bytes(out)) & 0xFFFFFFFF)
+    return bytes(out)
+
+
 def read(path: str) -> Bundle:
     """Reads and validates the bundle at ``path``."""
     try:

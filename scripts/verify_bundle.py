@@ -289,6 +289,25 @@ def damaged_copies_are_rejected(path):
     return chk
 
 
+def altered_report_is_flagged(path, tol):
+    """The verifier itself must be able to fail: a copy whose report claims a p99 off by 10x
+    the tolerance (with a valid checksum) has to be reported as a mismatch."""
+    data = Path(path).read_bytes()
+    major, minor, sections = sharp_bundle.split_sections(data)
+    chk = Checker(path)
+    if sharp_bundle.assemble(major, minor, sections) != data:
+        chk.failures.append("the Python container writer does not reproduce the file byte for byte")
+    rep = json.loads(dict(sections)["REPT"])
+    rep["per_light"][0]["sharp"]["one_bounce"]["p99"] += 10 * tol
+    sections = [(t, json.dumps(rep).encode() if t == "REPT" else p) for t, p in sections]
+    altered = sharp_bundle.parse(sharp_bundle.assemble(major, minor, sections), "altered")
+    chk.checked += 1
+    found = verify(altered, tol=tol, log=lambda *_: None).failures
+    if not any("sharp/one_bounce/p99" in f for f in found):
+        chk.failures.append("a report with a wrong p99 was not flagged")
+    return chk
+
+
 # The scenes the no-argument self-test fits (small enough for the test command).
 SELF_TEST_FITS = [
     ["--lights", "D65,A,F2", "--materials", "colorchecker24", "--m", "6", "--bounces", "2"],
@@ -324,7 +343,8 @@ def report_checks(path, tol, sharp_bin=None, lights=None, materials=None):
           f"{len(b.pairs)} pairs, Lab {b.report['lab_reference']}, cond(T) = {b.report['cond_t']:.4g}")
     checks = [verify(b, lights, materials, tol)]
     if sharp_bin:
-        checks += [compare_with_inspect(b, path, sharp_bin), damaged_copies_are_rejected(path)]
+        checks += [compare_with_inspect(b, path, sharp_bin), damaged_copies_are_rejected(path),
+                   altered_report_is_flagged(path, tol)]
     bad = [f for c in checks for f in c.failures]
     n = sum(c.checked for c in checks)
     for f in bad:

@@ -340,6 +340,11 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
                 starts.par_iter().map(|(_, t0)| refine(&objective, t0, &ropts)).collect();
             let mut best: Option<(usize, DMatrix<f64>, Evaluation, u64)> = None;
             for (i, r) in results.into_iter().enumerate() {
+                if std::env::var_os("SHARP_DEBUG_STARTS").is_some() {
+                    if let Some((_, ev, it)) = &r {
+                        eprintln!("start {:24} jacobians {it:4} total {:.6e} cond {:.2}", starts[i].0, ev.total, ev.cond);
+                    }
+                }
                 if let Some((t, ev, it)) = r {
                     if best.as_ref().is_none_or(|b| ev.total < b.2.total) {
                         best = Some((i, t, ev, it));

@@ -266,3 +266,66 @@ fn unresolved(spec: &str, what: &str, known: &[&str]) -> FileReport {
         summary: None,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A wide CSV with one flat spectrum at 400-700 nm every 20 nm.
+    fn flat(name: &str, v: f64) -> String {
+        let mut t = format!("nm,{name}\n");
+        for w in (400..=700).step_by(20) {
+            t.push_str(&format!("{w},{v}\n"));
+        }
+        t
+    }
+
+    fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    #[test]
+    fn lights_resolve_by_name_or_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let lamp = write(dir.path(), "lamp.csv", &flat("my lamp", 1.0));
+        let g = Grid::default();
+        let specs = vec!["d65".to_string(), lamp.to_string_lossy().into_owned(), "F2".to_string()];
+        let (set, warnings) = resolve_lights(&specs, &g, &IngestOptions::default()).unwrap();
+        assert!(warnings.is_empty(), "{warnings:?}");
+        assert_eq!(set.names(), ["D65", "my lamp", "F2"]);
+        assert_eq!(set.kind, SpectrumKind::Illuminant);
+        let e = resolve_lights(&["D66".to_string()], &g, &IngestOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("'D66' is neither a bundled illuminant"), "{e}");
+    }
+
+    #[test]
+    fn materials_resolve_and_names_stay_unique() {
+        let dir = tempfile::tempdir().unwrap();
+        let g = Grid::default();
+        let (set, _) = resolve_materials(&["ColorChecker24".into(), "cornell-box".into()], &g, &IngestOptions::default()).unwrap();
+        assert_eq!(set.len(), 27);
+        let clash = write(dir.path(), "clash.csv", &flat("blue sky", 0.1));
+        let e = resolve_materials(&["colorchecker24".into(), clash.to_string_lossy().into_owned()], &g, &IngestOptions::default())
+            .unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains("clash.csv:1:2: error: duplicate spectrum name 'blue sky': already read from library:colorchecker24"), "{msg}");
+    }
+
+    #[test]
+    fn load_set_reports_every_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = write(dir.path(), "good.csv", &flat("a", 0.1));
+        let bad = write(dir.path(), "bad.csv", "nm,b\n400,x\n700,0.2\n");
+        let narrow = write(dir.path(), "narrow.csv", "nm,c\n450,0.1\n460,0.2\n470,0.2\n");
+        let g = Grid::default();
+        let e = load_set(&[good.clone(), bad.clone(), narrow.clone()], &g, &IngestOptions::default()).unwrap_err();
+        let lines: Vec<String> = e.diagnostics.iter().map(|d| d.to_string()).collect();
+        assert!(lines.iter().any(|l| l.starts_with(&format!("{}:2:2: error: non-numeric cell 'x'", bad.display()))), "{lines:?}");
+        assert!(lines.iter().any(|l| l.starts_with(&format!("{}:1:2: warning: spectrum 'c' covers 450-470 nm", narrow.display()))), "{lines:?}");
+        let (set, warnings) = load_set(&[good, narrow], &g, &IngestOptions::default()).unwrap();
+        assert_eq!(set.names(), ["a", "c"]);
+        assert_eq!(warnings.len(), 1);
+    }
+}

@@ -32,15 +32,24 @@ impl Aabb {
         let d = self.hi - self.lo;
         if d.x < 0.0 { 0.0 } else { 2.0 * (d.x * d.y + d.y * d.z + d.z * d.x) }
     }
-    /// Slab test; returns the entry distance if the ray overlaps [t_min, t_max].
-    #[inline]
+    /// Slab test; returns the entry distance if the ray overlaps [t_min, t_max]. Uses plain
+    /// comparisons instead of `f32::min`/`max` (which handle NaN and compile to several
+    /// instructions): this test is the innermost loop of the tracer.
+    #[inline(always)]
     fn hit(&self, origin: Vec3, inv_dir: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
-        let t0 = (self.lo - origin).mul_elem(inv_dir);
-        let t1 = (self.hi - origin).mul_elem(inv_dir);
-        let near = t0.min(t1);
-        let far = t0.max(t1);
-        let enter = near.x.max(near.y).max(near.z).max(t_min);
-        let exit = far.x.min(far.y).min(far.z).min(t_max);
+        #[inline(always)]
+        fn mn(a: f32, b: f32) -> f32 {
+            if a < b { a } else { b }
+        }
+        #[inline(always)]
+        fn mx(a: f32, b: f32) -> f32 {
+            if a > b { a } else { b }
+        }
+        let (tx0, tx1) = ((self.lo.x - origin.x) * inv_dir.x, (self.hi.x - origin.x) * inv_dir.x);
+        let (ty0, ty1) = ((self.lo.y - origin.y) * inv_dir.y, (self.hi.y - origin.y) * inv_dir.y);
+        let (tz0, tz1) = ((self.lo.z - origin.z) * inv_dir.z, (self.hi.z - origin.z) * inv_dir.z);
+        let enter = mx(mx(mn(tx0, tx1), mn(ty0, ty1)), mx(mn(tz0, tz1), t_min));
+        let exit = mn(mn(mx(tx0, tx1), mx(ty0, ty1)), mn(mx(tz0, tz1), t_max));
         if enter <= exit { Some(enter) } else { None }
     }
 }
@@ -128,10 +137,12 @@ impl Bvh {
                 let hn = self.nodes[near as usize].bounds.hit(ray.origin, inv, t_min, t_max);
                 let hf = self.nodes[far as usize].bounds.hit(ray.origin, inv, t_min, t_max);
                 match (hn, hf) {
-                    (Some(_), Some(_)) => {
-                        stack[sp] = far;
+                    (Some(a), Some(b)) => {
+                        // Visit the child the ray enters first; the other may then be culled.
+                        let (first, second) = if b < a { (far, near) } else { (near, far) };
+                        stack[sp] = second;
                         sp += 1;
-                        node = near;
+                        node = first;
                         continue;
                     }
                     (Some(_), None) => {

@@ -281,13 +281,16 @@ impl Objective {
                 }
                 if let Some(j) = jac.as_mut() {
                     t_diag_p(t, &v, &p, &mut a_mat);
+                    let js = j.as_mut_slice();
+                    let (am, bm) = (a_mat.as_slice(), b_mat.as_slice());
                     for b in 0..m {
                         for a in 0..m {
-                            let mut col = j.column_mut(a + b * m);
+                            let col = &mut js[(a + b * m) * rows + row..(a + b * m) * rows + row + m];
+                            let (ama, bma) = (&am[a * m..(a + 1) * m], &bm[a * m..(a + 1) * m]);
                             for g in 0..m {
-                                col[row + g] = -s1 * (a_mat[(g, a)] * u[b] + b_mat[(g, a)] * v[b]);
+                                col[g] = -s1 * (ama[g] * u[b] + bma[g] * v[b]);
                             }
-                            col[row + a] += s1 * w[b];
+                            col[a] += s1 * w[b];
                         }
                     }
                 }
@@ -321,27 +324,34 @@ impl Objective {
                         }
                         if let Some(j) = jac.as_mut() {
                             t_diag_p(t, &h, &p, &mut a_mat);
-                            // X(g, a, b) = 2 sum_c T[g,c] u_c P[c,a] M[c,b]
+                            // X(g, a, b) = 2 sum_c T[g,c] u_c P[c,a] M[c,b]  (m^4, slices)
                             x.iter_mut().for_each(|v| *v = 0.0);
+                            let (ts, ps, ms) = (t.as_slice(), p.as_slice(), mk.as_slice());
                             for c in 0..m {
+                                let tc = &ts[c * m..(c + 1) * m];
+                                let uc2 = 2.0 * u[c];
                                 for b in 0..m {
+                                    let mcb = uc2 * ms[c + b * m];
                                     for a in 0..m {
-                                        let z = 2.0 * u[c] * p[(c, a)] * mk[(c, b)];
-                                        let base = (a + b * m) * m;
-                                        for g in 0..m {
-                                            x[base + g] += t[(g, c)] * z;
+                                        let z = ps[c + a * m] * mcb;
+                                        let xs = &mut x[(a + b * m) * m..(a + b * m + 1) * m];
+                                        for (xv, tv) in xs.iter_mut().zip(tc) {
+                                            *xv += tv * z;
                                         }
                                     }
                                 }
                             }
+                            let js = j.as_mut_slice();
+                            let am = a_mat.as_slice();
                             for b in 0..m {
                                 for a in 0..m {
                                     let base = (a + b * m) * m;
-                                    let mut col = j.column_mut(a + b * m);
+                                    let col = &mut js[(a + b * m) * rows + row..(a + b * m) * rows + row + m];
+                                    let ama = &am[a * m..(a + 1) * m];
                                     for g in 0..m {
-                                        col[row + g] = -s2 * (a_mat[(g, a)] * u[b] + x[base + g]);
+                                        col[g] = -s2 * (ama[g] * u[b] + x[base + g]);
                                     }
-                                    col[row + a] += s2 * w[b];
+                                    col[a] += s2 * w[b];
                                 }
                             }
                         }
@@ -411,13 +421,13 @@ impl Objective {
 fn t_diag_p(t: &DMatrix<f64>, d: &[f64], p: &DMatrix<f64>, out: &mut DMatrix<f64>) {
     let m = t.nrows();
     out.fill(0.0);
+    let (ts, ps, os) = (t.as_slice(), p.as_slice(), out.as_mut_slice());
     for a in 0..m {
+        let oa = &mut os[a * m..(a + 1) * m];
         for c in 0..m {
-            let z = d[c] * p[(c, a)];
-            if z != 0.0 {
-                for g in 0..m {
-                    out[(g, a)] += t[(g, c)] * z;
-                }
+            let z = d[c] * ps[c + a * m];
+            for (o, tv) in oa.iter_mut().zip(&ts[c * m..(c + 1) * m]) {
+                *o += tv * z;
             }
         }
     }

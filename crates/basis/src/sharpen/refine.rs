@@ -130,7 +130,7 @@ pub struct LmOptions {
 
 impl Default for LmOptions {
     fn default() -> Self {
-        LmOptions { patience: 8, tol: 1e-12 }
+        LmOptions { patience: 4, tol: 1e-12 }
     }
 }
 

@@ -223,27 +223,24 @@ fn parse_tables(text: &str, norm: &mut Option<f64>, diags: &mut Vec<Diagnostic>)
 
 /// Turns a finished table into spectra; returns whether it had spectral fields.
 fn finish_table(t: Table, end_line: usize, out: &mut Vec<RawSpectrum>, diags: &mut Vec<Diagnostic>) -> bool {
-    if let Some((n, at)) = t.number_of_fields {
-        if n != t.fields.len() {
-            diags.push(
-                Diagnostic::error(format!(
-                    "NUMBER_OF_FIELDS is {n} but BEGIN_DATA_FORMAT names {} fields",
-                    t.fields.len()
-                ))
+    if let Some((n, at)) = t.number_of_fields
+        && n != t.fields.len()
+    {
+        diags.push(
+            Diagnostic::error(format!("NUMBER_OF_FIELDS is {n} but BEGIN_DATA_FORMAT names {} fields", t.fields.len()))
                 .at(at.line, at.col),
-            );
-        }
+        );
     }
-    if let Some((n, at)) = t.number_of_sets {
-        if n != t.rows.len() {
-            diags.push(
-                Diagnostic::error(format!(
-                    "NUMBER_OF_SETS is {n} but the data (up to END_DATA at line {end_line}) has {} sets",
-                    t.rows.len()
-                ))
-                .at(at.line, at.col),
-            );
-        }
+    if let Some((n, at)) = t.number_of_sets
+        && n != t.rows.len()
+    {
+        diags.push(
+            Diagnostic::error(format!(
+                "NUMBER_OF_SETS is {n} but the data (up to END_DATA at line {end_line}) has {} sets",
+                t.rows.len()
+            ))
+            .at(at.line, at.col),
+        );
     }
     let spectral: Vec<(usize, f64, Pos)> = t
         .fields

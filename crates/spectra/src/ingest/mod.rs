@@ -336,11 +336,11 @@ pub(crate) fn parse_wavelength_label(label: &str) -> Option<f64> {
         }
     }
     let s = s.strip_suffix("NM").unwrap_or(s).trim();
-    match parse_number(s, false) {
-        Ok(v) => Some(v),
-        Err(_) => None,
-    }
+    parse_number(s, false).ok()
 }
+
+/// A spectrum that passed [`validate`], with where its name and its wavelengths are.
+type Validated = (TabulatedSpectrum, Pos, Vec<(u32, u32)>);
 
 /// The checks every format shares. Returns the spectra that passed, with the location of
 /// their names; pushes every problem to `diags`. `declared_norm` is a full-scale value the
@@ -351,7 +351,7 @@ fn validate(
     opts: &IngestOptions,
     declared_norm: Option<f64>,
     diags: &mut Vec<Diagnostic>,
-) -> Vec<(TabulatedSpectrum, Pos, Vec<(u32, u32)>)> {
+) -> Vec<Validated> {
     let mut out = Vec::new();
     let mut seen: std::collections::HashMap<String, Pos> = std::collections::HashMap::new();
     let factor = match (opts.scale, declared_norm) {
@@ -492,16 +492,16 @@ fn validate(
         }
     }
     if opts.kind == SpectrumKind::Reflectance {
-        if let (Scale::Auto | Scale::Fraction, Some((v, at, name))) = (opts.scale, &file_max) {
-            if *v > PERCENT_SUSPICION_THRESHOLD {
-                diags.push(
-                    Diagnostic::warning(format!(
-                        "reflectance {v} in '{name}' exceeds {PERCENT_SUSPICION_THRESHOLD}: values were kept as fractions; \
-                         if the file holds percent, pass --percent"
-                    ))
-                    .at(at.line, at.col),
-                );
-            }
+        if let (Scale::Auto | Scale::Fraction, Some((v, at, name))) = (opts.scale, &file_max)
+            && *v > PERCENT_SUSPICION_THRESHOLD
+        {
+            diags.push(
+                Diagnostic::warning(format!(
+                    "reflectance {v} in '{name}' exceeds {PERCENT_SUSPICION_THRESHOLD}: values were kept as fractions; \
+                     if the file holds percent, pass --percent"
+                ))
+                .at(at.line, at.col),
+            );
         }
         if opts.scale == Scale::Percent && any_value && percent_but_small {
             diags.push(

@@ -1,0 +1,183 @@
+//! `sharp convert` as a build system uses it: byte-identical outputs across runs, coefficients
+//! equal to the bundle's own tables for fitted spectra, warnings (with an error estimate that
+//! agrees with `sharp eval`) for spectra outside the fit, `--strict`, `--if-changed`, and bad
+//! inputs that fail with a clear message and leave no output file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn sharp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sharp")).args(args).output().expect("run sharp")
+}
+
+fn ok(o: &Output) -> String {
+    assert!(o.status.success(), "sharp failed:\n{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A real fitted bundle: D65, A and F2 on the ColorChecker, m = 6.
+fn fitted_bundle(dir: &Path) -> PathBuf {
+    let p = dir.join("cc.sharp");
+    ok(&sharp(&["fit", "--lights", "D65,A,F2", "--materials", "colorchecker24", "--m", "6", "--out", p.to_str().unwrap()]));
+    p
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
+#[test]
+fn fitted_spectra_get_the_bundle_coefficients_and_runs_are_byte_identical() {
+    let dir = tempfile::tempdir().unwrap();
+    let b = fitted_bundle(dir.path());
+    let inspect = sharp(&["inspect", b.to_str().unwrap(), "--json"]);
+    let bundle: serde_json::Value = serde_json::from_slice(&inspect.stdout).unwrap();
+    let out1 = dir.path().join("t1.json");
+    let out2 = dir.path().join("t2.json");
+    for o in [&out1, &out2] {
+        let err = ok(&sharp(&["convert", b.to_str().unwrap(), "--materials", "colorchecker24", "--lights", "D65", "A", "--out", o.to_str().unwrap()]));
+        assert!(!err.contains("warning"), "fitted inputs must not warn: {err}");
+    }
+    assert_eq!(std::fs::read(&out1).unwrap(), std::fs::read(&out2).unwrap());
+    let t = json(&out1);
+    assert_eq!(t["manifest"]["bundle"]["checksum"], bundle["checksum"]);
+    assert_eq!(t["materials"].as_array().unwrap().len(), 24);
+    for e in t["materials"].as_array().unwrap() {
+        assert_eq!(e["in_fit"], true);
+        let name = e["name"].as_str().unwrap();
+        let want = bundle["materials"][name].as_array().unwrap();
+        let got = e["coefficients"].as_array().unwrap();
+        for (g, w) in got.iter().zip(want) {
+            let (g, w) = (g.as_f64().unwrap(), w.as_f64().unwrap());
+            assert!((g - w).abs() <= 1e-12 * w.abs().max(1.0), "{name}: {g} vs {w}");
+        }
+    }
+    // Names inside the bundle are inputs too, and give the same coefficients.
+    let out3 = dir.path().join("t3.json");
+    let first = t["materials"][0]["name"].as_str().unwrap().to_string();
+    ok(&sharp(&["convert", b.to_str().unwrap(), "--materials", &first, "--out", out3.to_str().unwrap()]));
+    let t3 = json(&out3);
+    assert_eq!(t3["materials"][0]["source"], "bundle");
+    assert_eq!(t3["materials"][0]["coefficients"], bundle["materials"][first.as_str()]);
+}
+
+#[test]
+fn spectra_outside_the_fit_warn_with_an_estimate_that_matches_sharp_eval() {
+    let dir = tempfile::tempdir().unwrap();
+    let b = fitted_bundle(dir.path());
+    // One held-out material in its own file, so `sharp eval` reports exactly its errors.
+    let csv = dir.path().join("tile.csv");
+    let mut text = String::from("wavelength_nm,glazed tile\n");
+    for i in 0..=60 {
+        let nm = 400 + 5 * i;
+        let v = 0.08 + 0.8 / (1.0 + (-(nm as f64 - 590.0) / 18.0).exp());
+        text.push_str(&format!("{nm},{v:.6}\n"));
+    }
+    std::fs::write(&csv, text).unwrap();
+    let out = dir.path().join("t.json");
+    let err = ok(&sharp(&["convert", b.to_str().unwrap(), "--materials", csv.to_str().unwrap(), "--lights", "D65", "F11", "--out", out.to_str().unwrap()]));
+    assert!(err.contains("warning: material 'glazed tile'") && err.contains("not in the bundle's fit"), "{err}");
+    assert!(err.contains("warning: light 'F11'"), "{err}");
+    assert!(!err.contains("light 'D65'"), "{err}");
+    let t = json(&out);
+    let est = &t["materials"][0]["estimate"];
+    let max = est["max_de00"].as_f64().unwrap();
+    assert!(max > 0.0 && est["mean_de00"].as_f64().unwrap() <= max);
+    assert_eq!(est["partners"], 3);
+
+    // Independent implementation: `sharp eval` of the bundle on this material under its lights.
+    let e = sharp(&["eval", b.to_str().unwrap(), "--lights", "D65", "A", "F2", "--materials", csv.to_str().unwrap(), "--pairs", "0", "--json"]);
+    assert!(e.status.success(), "{}", String::from_utf8_lossy(&e.stderr));
+    let ev: serde_json::Value = serde_json::from_slice(&e.stdout).unwrap();
+    let eval_max = ev["per_light"].as_array().unwrap().iter().map(|l| l["sharp"]["one_bounce"]["max"].as_f64().unwrap()).fold(0.0, f64::max);
+    println!("out-of-fit estimate: convert max dE00 {max:.6}, sharp eval max {eval_max:.6}");
+    assert!((max - eval_max).abs() <= 1e-6 * eval_max.max(1.0), "convert {max} vs eval {eval_max}");
+
+    // --strict turns the warning into an error and writes nothing.
+    let strict_out = dir.path().join("strict.json");
+    let r = sharp(&["convert", b.to_str().unwrap(), "--materials", csv.to_str().unwrap(), "--strict", "--out", strict_out.to_str().unwrap()]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("glazed tile"));
+    assert!(!strict_out.exists());
+}
+
+#[test]
+fn if_changed_skips_work_until_an_input_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let b = fitted_bundle(dir.path());
+    let csv = dir.path().join("m.csv");
+    let paint = |first: f64| {
+        let mut t = String::from("wavelength_nm,paint\n");
+        for i in 0..=30 {
+            t.push_str(&format!("{},{}\n", 400 + 10 * i, if i == 0 { first } else { 0.2 + 0.015 * i as f64 }));
+        }
+        t
+    };
+    std::fs::write(&csv, paint(0.2)).unwrap();
+    for format in ["json", "csv", "bin"] {
+        let out = dir.path().join(format!("t.{format}"));
+        let args = |extra: &[&'static str]| {
+            let mut a = vec!["convert", b.to_str().unwrap(), "--materials", csv.to_str().unwrap(), "--format", format, "--if-changed", "--out", out.to_str().unwrap()];
+            a.extend_from_slice(extra);
+            a.into_iter().map(String::from).collect::<Vec<_>>()
+        };
+        let run = |a: Vec<String>| sharp(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        let e1 = ok(&run(args(&[])));
+        assert!(e1.contains("wrote"), "{e1}");
+        let first = std::fs::read(&out).unwrap();
+        let e2 = ok(&run(args(&[])));
+        assert!(e2.contains("up to date"), "{format}: {e2}");
+        // Another option is another output.
+        let e3 = ok(&run(args(&["--strict"]).into_iter().filter(|s| s != "--strict").chain(["--lights".to_string(), "D65".to_string()]).collect()));
+        assert!(e3.contains("wrote"), "{format}: {e3}");
+        // A changed input file is converted again.
+        ok(&run(args(&[])));
+        std::fs::write(&csv, paint(0.25)).unwrap();
+        let e4 = ok(&run(args(&[])));
+        assert!(e4.contains("wrote"), "{format}: {e4}");
+        assert_ne!(std::fs::read(&out).unwrap(), first);
+        std::fs::write(&csv, paint(0.2)).unwrap();
+        ok(&run(args(&[])));
+        assert_eq!(std::fs::read(&out).unwrap(), first, "{format}: same inputs, same bytes");
+    }
+}
+
+#[test]
+fn bad_inputs_fail_clearly_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let b = fitted_bundle(dir.path());
+    let out = dir.path().join("t.json");
+    let o = out.to_str().unwrap();
+    let bs = b.to_str().unwrap();
+
+    let r = sharp(&["convert", bs, "--materials", "no-such-material", "--out", o]);
+    assert!(!r.status.success());
+    let e = String::from_utf8_lossy(&r.stderr);
+    assert!(e.contains("no-such-material") && e.contains("not a material of the bundle"), "{e}");
+
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "wavelength_nm,x\n400,0.2\n500,oops\n600,0.3\n").unwrap();
+    let r = sharp(&["convert", bs, "--materials", bad.to_str().unwrap(), "--out", o]);
+    assert!(!r.status.success());
+    let e = String::from_utf8_lossy(&r.stderr);
+    assert!(e.contains("bad.csv:3"), "error must name file and line: {e}");
+
+    let r = sharp(&["convert", bs, "--materials", "colorchecker24", "colorchecker24", "--out", o]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("duplicate material name"));
+
+    let corrupt = dir.path().join("corrupt.sharp");
+    let mut bytes = std::fs::read(&b).unwrap();
+    let n = bytes.len();
+    bytes.truncate(n - 9);
+    std::fs::write(&corrupt, bytes).unwrap();
+    let r = sharp(&["convert", corrupt.to_str().unwrap(), "--materials", "colorchecker24", "--out", o]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("corrupt.sharp"));
+
+    let r = sharp(&["convert", bs, "--out", o]);
+    assert!(!r.status.success());
+    assert!(!out.exists(), "no output after any failure");
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp")).collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}

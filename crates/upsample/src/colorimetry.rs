@@ -1,0 +1,81 @@
+//! The colorimetry the table is fitted for: reflectance XYZ under the colour space's white
+//! illuminant (its SPD, D65 for sRGB and Rec.2020), CIE 1931 2° observer, on 380-780 nm every
+//! 5 nm, normalised so the perfect diffuser has Y = 1; targets are `RGB_to_XYZ(space) * rgb`.
+
+use crate::UpsampleError;
+use nalgebra::{Matrix3, Vector3};
+use sharp_colour::{xyz_to_lab, Lab, Observer, RgbSpace, Xyz};
+use sharp_spectra::{library, Grid};
+
+/// Precomputed weights `w_k(λ) = cmf_k(λ) E(λ) / Σ ȳ E` for one space.
+#[derive(Clone, Debug)]
+pub struct SpaceColorimetry {
+    /// Space name (`srgb-linear`, `rec2020`).
+    pub space: String,
+    /// Sample wavelengths (nm).
+    pub wavelengths: Vec<f64>,
+    /// XYZ weights per wavelength.
+    pub weights: Vec<[f64; 3]>,
+    /// RGB -> XYZ (Y = 1 for white).
+    pub rgb_to_xyz: Matrix3<f64>,
+    /// XYZ -> RGB.
+    pub xyz_to_rgb: Matrix3<f64>,
+    /// Lab reference white: the space's white, Y = 1.
+    pub white: Xyz,
+}
+
+impl SpaceColorimetry {
+    /// Colorimetry of `space` (`srgb-linear` or `rec2020`; both have a D65 white, whose SPD
+    /// the library holds). ACEScg's white is D60, which the library does not hold.
+    pub fn new(space: &str) -> Result<SpaceColorimetry, UpsampleError> {
+        let rgb = RgbSpace::by_name(space).ok_or_else(|| UpsampleError::UnsupportedSpace(space.to_string()))?;
+        let illuminant = match rgb.name.as_str() {
+            "srgb-linear" | "rec2020" => "D65",
+            other => return Err(UpsampleError::UnsupportedSpace(format!("{other} (its white illuminant SPD is not in the library)"))),
+        };
+        let grid = Grid::new(380.0, 780.0, 5.0).expect("valid grid");
+        let observer = Observer::cie1931_2(&grid);
+        let e = library::illuminant(illuminant, &grid).map_err(|e| UpsampleError::Data(e.to_string()))?.values;
+        let norm: f64 = observer.y_bar.iter().zip(&e).map(|(y, e)| y * e).sum();
+        let weights = (0..grid.len())
+            .map(|i| [observer.x_bar[i] * e[i] / norm, observer.y_bar[i] * e[i] / norm, observer.z_bar[i] * e[i] / norm])
+            .collect();
+        Ok(SpaceColorimetry {
+            space: rgb.name.clone(),
+            wavelengths: grid.wavelengths(),
+            weights,
+            rgb_to_xyz: rgb.rgb_to_xyz_matrix(),
+            xyz_to_rgb: rgb.xyz_to_rgb_matrix(),
+            white: rgb.white_xyz(),
+        })
+    }
+
+    /// XYZ of a reflectance given by a function of wavelength.
+    pub fn reflectance_xyz(&self, r: impl Fn(f64) -> f64) -> Xyz {
+        let mut v = [0.0; 3];
+        for (l, w) in self.wavelengths.iter().zip(&self.weights) {
+            let s = r(*l);
+            for k in 0..3 {
+                v[k] += w[k] * s;
+            }
+        }
+        Xyz { x: v[0], y: v[1], z: v[2] }
+    }
+
+    /// XYZ of linear RGB.
+    pub fn rgb_xyz(&self, rgb: [f64; 3]) -> Xyz {
+        let v = self.rgb_to_xyz * Vector3::new(rgb[0], rgb[1], rgb[2]);
+        Xyz { x: v[0], y: v[1], z: v[2] }
+    }
+
+    /// Linear RGB of XYZ.
+    pub fn xyz_rgb(&self, xyz: Xyz) -> [f64; 3] {
+        let v = self.xyz_to_rgb * Vector3::new(xyz.x, xyz.y, xyz.z);
+        [v[0], v[1], v[2]]
+    }
+
+    /// CIELAB of XYZ relative to the space's white.
+    pub fn lab(&self, xyz: Xyz) -> Lab {
+        xyz_to_lab(xyz.scale(100.0), self.white.scale(100.0))
+    }
+}

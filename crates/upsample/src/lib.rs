@@ -1,0 +1,47 @@
+//! RGB to reflectance spectra for sharp: Jakob & Hanika 2019 sigmoid-polynomial upsampling.
+//!
+//! A production scene is mostly textured in RGB; to fit or convert it with measured spectra,
+//! each RGB albedo becomes a smooth reflectance `s(c0 t^2 + c1 t + c2)` ([`SigmoidPolynomial`])
+//! whose colour under the RGB space's white illuminant is the RGB colour. The coefficients come
+//! from a table this crate builds itself ([`CoefficientTable::build`], Gauss-Newton per entry)
+//! and that is committed under `spectra/jakob_hanika/` ([`bundled_table`]); lookups
+//! interpolate it trilinearly.
+//!
+//! ```
+//! let table = sharp_upsample::bundled_table("srgb-linear").unwrap();
+//! let spectrum = table.fetch([0.5, 0.2, 0.1]);
+//! let r = spectrum.reflectance(620.0);
+//! assert!(r > 0.0 && r < 1.0);
+//! ```
+
+mod colorimetry;
+mod gauss_newton;
+mod sigmoid;
+mod table;
+
+pub use colorimetry::SpaceColorimetry;
+pub use gauss_newton::fit_rgb;
+pub use sigmoid::{sigmoid, SigmoidPolynomial, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
+pub use table::{z_scale, BuildReport, CoefficientTable};
+
+/// Resolution of the committed tables.
+pub const BUNDLED_RESOLUTION: usize = 32;
+
+/// Why upsampling could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum UpsampleError {
+    /// A space without a committed table or without a white SPD.
+    #[error("RGB upsampling is not available for space '{0}' (available: srgb-linear, rec2020)")]
+    UnsupportedSpace(String),
+    /// Missing or malformed data.
+    #[error("{0}")]
+    Data(String),
+}
+
+/// The committed table for `space` (`srgb-linear`), decoded and checked.
+pub fn bundled_table(space: &str) -> Result<CoefficientTable, UpsampleError> {
+    match space {
+        "srgb-linear" | "srgb" => CoefficientTable::from_bytes(include_bytes!("../../../spectra/jakob_hanika/srgb-linear_32.jh")),
+        other => Err(UpsampleError::UnsupportedSpace(other.to_string())),
+    }
+}
