@@ -9,6 +9,9 @@ then recomputes from the bundle's exact spectra (``SPEC`` section, or ``--lights
   sRGB, Rec.2020 and ACEScg from colour-science's primaries-derived matrices and Bradford
   adaptation from the bundle's white), the coefficient tables (pinv @ spectrum), the basis
   invariants and cond(T);
+* that `sharp inspect --json` gives the same numbers, that damaged copies are rejected, that a
+  newer-minor file with an extra section is read, and that a report altered by 10x the
+  tolerance is flagged (so the check itself can fail);
 * every error statistic of the report: for each light, CIEDE2000 (``colour.delta_E(...,
   method='CIE 2000')``) between the Lab of the exact n-sample signal and that of the sharp
   basis, one bounce over every material and two bounces over the bundle's stored pairs
@@ -289,6 +292,34 @@ def damaged_copies_are_rejected(path):
     return chk
 
 
+def newer_minor_is_read(path, sharp_bin):
+    """A file of a newer minor version with an extra section and a field appended to INFO is
+    read (both by this reader and by `sharp inspect`), with the same contents."""
+    data = Path(path).read_bytes()
+    major, minor, sections = sharp_bundle.split_sections(data)
+    sections = [(t, p + b"\x01" * 8 if t == "INFO" else p) for t, p in sections]
+    sections.insert(2, ("FUTR", b"a section added by format 1.9"))
+    newer = sharp_bundle.assemble(major, 9, sections)
+    chk = Checker(path)
+    b0, b1 = sharp_bundle.parse(data, "original"), sharp_bundle.parse(newer, "newer")
+    chk.close("newer-minor basis", b1.basis, b0.basis, 0)
+    chk.close("newer-minor materials", b1.material_coeffs, b0.material_coeffs, 0)
+    if b1.format_version != (1, 9) or b1.report != b0.report:
+        chk.failures.append("newer-minor file read differently")
+    with tempfile.TemporaryDirectory() as tmp:
+        f = Path(tmp) / "newer.sharp"
+        f.write_bytes(newer)
+        p = subprocess.run([sharp_bin, "inspect", str(f), "--json"], capture_output=True)
+        if p.returncode != 0 or json.loads(p.stdout)["format_version"] != "1.9":
+            chk.failures.append(f"sharp inspect did not read a 1.9 file: {p.stderr.decode()}")
+    try:
+        sharp_bundle.parse(sharp_bundle.assemble(major, minor, sections), "same-minor")
+        chk.failures.append("trailing INFO bytes accepted in a file of the reader's own minor version")
+    except sharp_bundle.BundleError:
+        pass
+    return chk
+
+
 def altered_report_is_flagged(path, tol):
     """The verifier itself must be able to fail: a copy whose report claims a p99 off by 10x
     the tolerance (with a valid checksum) has to be reported as a mismatch."""
@@ -344,7 +375,7 @@ def report_checks(path, tol, sharp_bin=None, lights=None, materials=None):
     checks = [verify(b, lights, materials, tol)]
     if sharp_bin:
         checks += [compare_with_inspect(b, path, sharp_bin), damaged_copies_are_rejected(path),
-                   altered_report_is_flagged(path, tol)]
+                   altered_report_is_flagged(path, tol), newer_minor_is_read(path, sharp_bin)]
     bad = [f for c in checks for f in c.failures]
     n = sum(c.checked for c in checks)
     for f in bad:

@@ -3,7 +3,8 @@
 //!
 //! `cargo run --release -p sharp-basis --example solver_measure -- [--w2 0.25] [--m 6,8]`
 //!
-//! Data: the bundled library (`sharp_spectra::library`) on 400:700:5.
+//! Data: the bundled library (`sharp_spectra::library`) on 400:700:5, or `--data DIR` with
+//! `lights.csv` (61 rows x 3 columns D65, A, F2) and `munsell.csv` (61 rows x q).
 
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
@@ -73,11 +74,24 @@ fn main() {
     let bounces: u8 = get("--bounces", "2").parse().unwrap();
     let max_cond: f64 = get("--max-cond", "100").parse().unwrap();
     let scenes = get("--scenes", "D65,A,F2,joint");
-    let dir = get("--data", "/tmp/sharp_solver");
+    let spectral = if get("--spectral", "uniform") == "observer" {
+        sharp_basis::SpectralWeighting::Observer
+    } else {
+        sharp_basis::SpectralWeighting::Uniform
+    };
+    let dir = get("--data", "library");
     let grid = Grid::new(400.0, 700.0, 5.0).unwrap();
     let obs = Observer::cie1931_2(&grid);
-    let l = load_csv(&format!("{dir}/lights.csv"));
-    let s = load_csv(&format!("{dir}/munsell.csv"));
+    let (l, s) = if dir == "library" {
+        let l: Vec<Vec<f64>> = ["D65", "A", "F2"].iter().map(|n| sharp_spectra::library::illuminant(n, &grid).unwrap().values).collect();
+        let mats = sharp_spectra::library::reflectances("munsell1269", &grid).unwrap();
+        (
+            DMatrix::from_fn(grid.len(), 3, |r, c| l[c][r]),
+            DMatrix::from_fn(grid.len(), mats.len(), |r, c| mats.spectra[c].values[r]),
+        )
+    } else {
+        (load_csv(&format!("{dir}/lights.csv")), load_csv(&format!("{dir}/munsell.csv")))
+    };
     let lnames: Vec<String> = ["D65", "A", "F2"].iter().map(|s| s.to_string()).collect();
     let snames: Vec<String> = (0..s.ncols()).map(|i| format!("m{i}")).collect();
     let mats = to_set(&s, grid, SpectrumKind::Reflectance, &snames);
@@ -93,7 +107,7 @@ fn main() {
         let lights = to_set(&lx, grid, SpectrumKind::Illuminant, &ln);
         for &m in &ms {
             for &w2 in &w2s {
-                let opts = FitOptions { solver, bounces, two_bounce_weight: w2, max_cond, ..FitOptions::default() };
+                let opts = FitOptions { solver, bounces, two_bounce_weight: w2, max_cond, spectral_weighting: spectral, ..FitOptions::default() };
                 let t0 = Instant::now();
                 let out = match fit_basis(&lights, &mats, m, &opts) {
                     Ok(o) => o,

@@ -5,12 +5,17 @@
 //!   and materials are m coefficients `pinv * x`; a bounce multiplies them componentwise and the
 //!   result is `basis * (e~ .* s~_j [.* s~_k])`.
 //! - **pca** (Peercy 1993, "Linear color representations for full spectral rendering"): the
-//!   orthonormal Q of the fit; a material is `s = Q^T S`, and a bounce of a light whose
-//!   spectrum is `L` is the m x m linear map `Λ(L)_{ab} = sum_λ Q_a(λ) L(λ) Q_b(λ)`, so the
-//!   reflected light has coefficients `Λ(L) s`. The first bounce uses the exact light E (the
-//!   light-specific m x m matrix of the renderer); the second bounce uses the reflected light
-//!   as the renderer holds it, `Q c1`, i.e. `c2 = Q^T ((Q c1) .* (Q s_k))`. Costs m^2 per bounce
-//!   instead of m.
+//!   orthonormal Q of the fit; light is a vector of m coefficients `l = Q^T E` and a surface is
+//!   the m x m matrix `R(S)_{ab} = sum_λ Q_a(λ) S(λ) Q_b(λ)` that maps incident to reflected
+//!   light coefficients: one bounce `R(S_j) l`, two bounces `R(S_k) R(S_j) l`. Costs m^2 per
+//!   bounce (and m^2 numbers per material) instead of m. Q is fitted to colour signals, i.e. to
+//!   light as it travels, which is what this form keeps in the basis.
+//! - **pca-light-matrix**: the same linear model with the roles swapped, as a renderer that
+//!   stores m coefficients per material would run it: a material is `s = Q^T S`, the light the
+//!   m x m matrix `Λ(E) = Q^T diag(E) Q`, so one bounce is `Λ(E) s_j` (light-specific); the
+//!   second bounce applies the reflected light `Q c1` the same way, `c2 = Q^T ((Q c1) .* (Q s_k))`.
+//!   Reflectances are then only as good as their projection onto a basis fitted to colour
+//!   signals, which under spiky or strongly coloured lights is poor.
 //! - **rgb**: the usual renderer convention of `sharp_colour::renderer_rgb`, in linear sRGB:
 //!   `emission_rgb(E) .* albedo_rgb(S_j) [.* albedo_rgb(S_k)]` (albedo: the material's colour
 //!   under D65 with the perfect diffuser at (1, 1, 1); emission: the light's XYZ in linear
@@ -150,8 +155,64 @@ impl Predictor for SharpLight<'_> {
     }
 }
 
-/// Light-independent part of the Peercy linear model: material coefficients in Q and the
-/// reflectances they reconstruct.
+/// Light-independent part of Peercy's linear model: each material's m x m surface matrix.
+pub(crate) struct PeercySurfaceModel<'a> {
+    q: &'a DMatrix<f64>,
+    /// One m x m matrix `Q^T diag(S_j) Q` per material.
+    surfaces: Vec<DMatrix<f64>>,
+}
+
+impl<'a> PeercySurfaceModel<'a> {
+    pub(crate) fn new(q: &'a DMatrix<f64>, materials: &SpectrumSet) -> Self {
+        let (n, m) = q.shape();
+        let surfaces = materials
+            .spectra
+            .iter()
+            .map(|s| {
+                let qs = DMatrix::from_fn(n, m, |i, a| q[(i, a)] * s.values[i]);
+                q.transpose() * qs
+            })
+            .collect();
+        PeercySurfaceModel { q, surfaces }
+    }
+
+    pub(crate) fn for_light(&self, readout: &Readout, light: &[f64]) -> PeercySurfaceLight {
+        let m = self.q.ncols();
+        let l = self.q.transpose() * nalgebra::DVector::from_column_slice(light);
+        let w = readout.matrix() * self.q; // 3 x m: light coefficients to XYZ
+        let mut reflected = Vec::with_capacity(self.surfaces.len() * m);
+        let mut display_after = Vec::with_capacity(self.surfaces.len() * 3 * m);
+        for r in &self.surfaces {
+            reflected.extend((r * &l).iter());
+            display_after.extend(row_major(&(&w * r)));
+        }
+        PeercySurfaceLight { w: row_major(&w), reflected, display_after, m }
+    }
+}
+
+/// Peercy's linear model under one light.
+pub(crate) struct PeercySurfaceLight {
+    /// 3 x m, row-major.
+    w: Vec<f64>,
+    /// q x m: `R(S_j) l`.
+    reflected: Vec<f64>,
+    /// q blocks of 3 x m: `W R(S_k)`, the second surface folded into the display matrix.
+    display_after: Vec<f64>,
+    m: usize,
+}
+
+impl Predictor for PeercySurfaceLight {
+    fn one_bounce(&self, j: usize) -> [f64; 3] {
+        apply3(&self.w, &self.reflected[j * self.m..(j + 1) * self.m])
+    }
+    fn two_bounce(&self, j: usize, k: usize) -> [f64; 3] {
+        let m = self.m;
+        apply3(&self.display_after[k * 3 * m..(k + 1) * 3 * m], &self.reflected[j * m..(j + 1) * m])
+    }
+}
+
+/// Light-independent part of the light-matrix form of the linear model: material
+/// coefficients in Q and the reflectances they reconstruct.
 pub(crate) struct PeercyModel<'a> {
     q: &'a DMatrix<f64>,
     /// q x m, row j = `Q^T S_j`.
@@ -215,7 +276,7 @@ fn row_major(mat: &DMatrix<f64>) -> Vec<f64> {
     v
 }
 
-/// The Peercy linear model under one light.
+/// The light-matrix form of the linear model under one light.
 pub(crate) struct PeercyLight<'a> {
     one_rows: Vec<f64>,
     two_rows: Vec<f64>,

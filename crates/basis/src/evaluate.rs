@@ -12,7 +12,8 @@
 //! itself and runs in parallel with rayon, deterministically (results are collected in order).
 
 use crate::baselines::{
-    identity_basis, material_rows, ExactLight, PeercyModel, Predictor, RgbModel, SharpModel,
+    identity_basis, material_rows, ExactLight, PeercyModel, PeercySurfaceModel, Predictor, RgbModel,
+    SharpModel,
 };
 use crate::pairs::two_bounce_pairs;
 use crate::report::{BounceErrors, ErrorStats, LightErrors};
@@ -76,8 +77,12 @@ impl FromStr for LabReference {
 pub enum Baseline {
     /// `rgb`: the renderer convention of `sharp_colour::renderer_rgb` in linear sRGB.
     Rgb,
-    /// `pca`: Peercy's m x m linear model in the sharp basis's own orthonormal Q.
+    /// `pca`: Peercy's m x m linear model in the sharp basis's own orthonormal Q (lights as
+    /// coefficient vectors, surfaces as m x m matrices).
     Pca,
+    /// `pca-light-matrix`: the same model with the light as the m x m matrix and materials as
+    /// m coefficients (see [`crate::baselines`]).
+    PcaLightMatrix,
     /// `full`: the identity basis (m = n); error ~0, a check of the evaluation.
     Full,
     /// Another basis under its own name, e.g. `drew-finlayson`.
@@ -95,6 +100,7 @@ impl Baseline {
         match self {
             Baseline::Rgb => "rgb",
             Baseline::Pca => "pca",
+            Baseline::PcaLightMatrix => "pca-light-matrix",
             Baseline::Full => "full",
             Baseline::Basis { name, .. } => name,
         }
@@ -125,7 +131,7 @@ impl Default for EvalOptions {
             two_bounce_pairs: DEFAULT_TWO_BOUNCE_PAIRS,
             pair_seed: DEFAULT_PAIR_SEED,
             explicit_pairs: None,
-            baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::Full],
+            baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::PcaLightMatrix, Baseline::Full],
         }
     }
 }
@@ -302,7 +308,8 @@ pub fn evaluate(
     let full_basis = identity_basis(grid);
     enum Prepared<'a> {
         Sharp(SharpModel<'a>),
-        Pca(PeercyModel<'a>),
+        Pca(PeercySurfaceModel<'a>),
+        PcaLight(PeercyModel<'a>),
         Rgb(RgbModel),
     }
     let prepared: Vec<(String, Prepared)> = opts
@@ -311,7 +318,8 @@ pub fn evaluate(
         .map(|b| {
             let p = match b {
                 Baseline::Rgb => Prepared::Rgb(RgbModel::new(observer, RgbSpace::srgb(), materials)),
-                Baseline::Pca => Prepared::Pca(PeercyModel::new(&basis.q, materials)),
+                Baseline::Pca => Prepared::Pca(PeercySurfaceModel::new(&basis.q, materials)),
+                Baseline::PcaLightMatrix => Prepared::PcaLight(PeercyModel::new(&basis.q, materials)),
                 Baseline::Full => Prepared::Sharp(SharpModel::new(&full_basis, materials)),
                 Baseline::Basis { basis, .. } => Prepared::Sharp(SharpModel::new(basis, materials)),
             };
@@ -335,6 +343,7 @@ pub fn evaluate(
             let errors = match p {
                 Prepared::Sharp(m) => bounce_errors(&m.for_light(&readout, e), &readout, &exact, &pairs, name, &light.name)?,
                 Prepared::Pca(m) => bounce_errors(&m.for_light(&readout, e), &readout, &exact, &pairs, name, &light.name)?,
+                Prepared::PcaLight(m) => bounce_errors(&m.for_light(&readout, e), &readout, &exact, &pairs, name, &light.name)?,
                 Prepared::Rgb(m) => {
                     bounce_errors(&m.for_light(&readout, e), &readout, &exact, &pairs, name, &light.name)?
                 }

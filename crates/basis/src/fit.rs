@@ -74,6 +74,23 @@ impl FromStr for Solver {
     }
 }
 
+/// Which spectral errors the fit minimises.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpectralWeighting {
+    /// Every grid sample counts equally (plain least squares on spectra).
+    #[default]
+    Uniform,
+    /// Samples weighted by the observer's sensitivity `(x_bar + y_bar + z_bar) / max`, floored
+    /// at [`OBSERVER_WEIGHT_FLOOR`], in both the PCA and the sharpening objective: errors
+    /// the eye cannot see cost little.
+    Observer,
+}
+
+/// Smallest observer weight, so no sample is ignored entirely (second bounces and held-out
+/// lights can move energy there).
+pub const OBSERVER_WEIGHT_FLOOR: f64 = 0.02;
+
 /// Options of [`fit_basis`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -90,6 +107,8 @@ pub struct FitOptions {
     pub max_cond: f64,
     /// How lights are scaled before fitting.
     pub light_weighting: LightWeighting,
+    /// How grid samples are weighted in the PCA and the objective.
+    pub spectral_weighting: SpectralWeighting,
     /// Number of seeded second-bounce material pairs; 0 = every ordered pair, exactly
     /// (through the factor of the material matrix; also the cheapest).
     pub second_bounce_pairs: usize,
@@ -115,6 +134,7 @@ impl Default for FitOptions {
             two_bounce_weight: 0.25,
             max_cond: 100.0,
             light_weighting: LightWeighting::EqualLuminance,
+            spectral_weighting: SpectralWeighting::Uniform,
             second_bounce_pairs: 0,
             seed: 1,
             random_starts: 4,
@@ -259,8 +279,31 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
             SecondBouncePairs::Sampled(sample_pairs(qn, opts.second_bounce_pairs, opts.seed))
         }
     });
-    let signals = pca_signals(&e, &s, pairs.as_ref(), opts.two_bounce_weight);
-    let (q, singular_values) = pca_basis(&signals, m)?;
+    let spectral_weight = match opts.spectral_weighting {
+        SpectralWeighting::Uniform => None,
+        SpectralWeighting::Observer => Some(observer_weights(&grid)),
+    };
+    let mut signals = pca_signals(&e, &s, pairs.as_ref(), opts.two_bounce_weight);
+    if let Some(w) = &spectral_weight {
+        for (r, mut row) in signals.row_iter_mut().enumerate() {
+            row *= w[r].sqrt();
+        }
+    }
+    let (mut q, singular_values) = pca_basis(&signals, m)?;
+    if let Some(w) = &spectral_weight {
+        // the weighted PCA's subspace is spanned by diag(w)^-1/2 U; orthonormalise it so Q
+        // stays orthonormal (the projection every tool uses is Q^T)
+        for (r, mut row) in q.row_iter_mut().enumerate() {
+            row /= w[r].sqrt();
+        }
+        q = q.qr().q();
+        for mut col in q.column_iter_mut() {
+            let imax = col.iamax();
+            if col[imax] < 0.0 {
+                col.neg_mut();
+            }
+        }
+    }
     let rank = signal_rank(&singular_values);
 
     let factors = match (&pairs, opts.solver) {
@@ -275,7 +318,15 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
         }
         (Some(pp), _) => Some(pair_factors(&s, pp)),
     };
-    let data = FitData { q: &q, lights: &e, materials: &s, pairs: factors, two_bounce_weight: opts.two_bounce_weight, max_cond: opts.max_cond };
+    let data = FitData {
+        q: &q,
+        lights: &e,
+        materials: &s,
+        pairs: factors,
+        two_bounce_weight: opts.two_bounce_weight,
+        max_cond: opts.max_cond,
+        spectral_weight: spectral_weight.clone(),
+    };
     let objective = match opts.solver {
         Solver::Direct => direct_objective(&data),
         _ => reduced_objective(&data),
@@ -408,6 +459,14 @@ fn make_basis(grid: sharp_spectra::Grid, q: DMatrix<f64>, t: DMatrix<f64>) -> Op
     let basis = &q * &t;
     let pinv = tinv * q.transpose();
     Some(SharpBasis { grid, q, t, basis, pinv })
+}
+
+/// `(x_bar + y_bar + z_bar) / max`, floored (CIE 1931 2 degree).
+fn observer_weights(grid: &sharp_spectra::Grid) -> Vec<f64> {
+    let o = sharp_colour::Observer::cie1931_2(grid);
+    let sum: Vec<f64> = (0..grid.len()).map(|i| o.x_bar[i] + o.y_bar[i] + o.z_bar[i]).collect();
+    let top = sum.iter().cloned().fold(0.0, f64::max);
+    sum.iter().map(|v| (v / top).max(OBSERVER_WEIGHT_FLOOR)).collect()
 }
 
 /// CIE 1931 2 degree y-bar sampled on the grid (for equal-luminance weighting).

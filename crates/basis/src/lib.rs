@@ -12,7 +12,7 @@ pub mod sharpen;
 pub mod stats;
 pub mod signals;
 
-pub use fit::{fit_basis, FitError, FitOptions, FitOutcome, Solver};
+pub use fit::{fit_basis, FitError, FitOptions, FitOutcome, Solver, SpectralWeighting};
 pub use pca::{pca_basis, signal_rank};
 pub use report::{AutoMReport, BounceErrors, ErrorStats, FitReport, InputFile, LightErrors};
 pub use sharp_basis::SharpBasis;

@@ -185,6 +185,7 @@ fn vectorised_evaluation_equals_brute_force_for_every_representation() {
             baselines: vec![
                 Baseline::Rgb,
                 Baseline::Pca,
+                Baseline::PcaLightMatrix,
                 Baseline::Full,
                 Baseline::Basis { name: "other".into(), basis: other.clone() },
             ],
@@ -212,9 +213,22 @@ fn vectorised_evaluation_equals_brute_force_for_every_representation() {
             check("sharp", &basis, &got[li].sharp);
             check("other", &other, &got[li].baselines["other"]);
 
-            // Peercy: Λ(E) = Q^T diag(E) Q on coefficients Q^T S; second bounce projects the
-            // product of the reflected light and the reconstructed material back onto Q.
+            // Peercy: light l = Q^T E, surfaces R(S) = Q^T diag(S) Q; R(S_k) R(S_j) l.
             let q = &basis.q;
+            let surface = |j: usize| q.transpose() * DMatrix::from_diagonal(&s(j)) * q;
+            let l = q.transpose() * &ev;
+            let (one, two) = brute.errors(
+                e,
+                &mats,
+                &pairs,
+                &|j| sig(q * (surface(j) * &l)),
+                &|j, k| sig(q * (surface(k) * (surface(j) * &l))),
+            );
+            close(got[li].baselines["pca"].one_bounce, error_stats(&one).unwrap(), 1e-9);
+            close(got[li].baselines["pca"].two_bounce.unwrap(), error_stats(&two).unwrap(), 1e-9);
+
+            // Light-matrix form: Λ(E) = Q^T diag(E) Q on coefficients Q^T S; the second bounce
+            // projects the product of the reflected light and the reconstructed material.
             let lambda = q.transpose() * DMatrix::from_diagonal(&ev) * q;
             let c1 = |j: usize| &lambda * (q.transpose() * s(j));
             let (one, two) = brute.errors(
@@ -224,8 +238,8 @@ fn vectorised_evaluation_equals_brute_force_for_every_representation() {
                 &|j| sig(q * c1(j)),
                 &|j, k| sig(q * (q.transpose() * (q * c1(j)).component_mul(&(q * (q.transpose() * s(k)))))),
             );
-            close(got[li].baselines["pca"].one_bounce, error_stats(&one).unwrap(), 1e-9);
-            close(got[li].baselines["pca"].two_bounce.unwrap(), error_stats(&two).unwrap(), 1e-9);
+            close(got[li].baselines["pca-light-matrix"].one_bounce, error_stats(&one).unwrap(), 1e-9);
+            close(got[li].baselines["pca-light-matrix"].two_bounce.unwrap(), error_stats(&two).unwrap(), 1e-9);
 
             // RGB: emission_rgb(E) .* albedo_rgb(S) in linear sRGB, back to XYZ, scaled so that
             // albedo (1,1,1) is the light's white (Y = 100).
@@ -275,9 +289,11 @@ fn full_rank_pca_basis_sharpened_to_the_identity_has_no_error() {
     let r = evaluate(&b, &lights, &mats, &obs, &EvalOptions::default()).unwrap();
     let s = &r[0].sharp;
     assert!(s.one_bounce.max < 1e-6 && s.two_bounce.unwrap().max < 1e-6, "{s:?}");
-    // Peercy with a complete orthonormal Q is exact too.
-    let p = &r[0].baselines["pca"];
-    assert!(p.one_bounce.max < 1e-6 && p.two_bounce.unwrap().max < 1e-6, "{p:?}");
+    // Both forms of the linear model with a complete orthonormal Q are exact too.
+    for name in ["pca", "pca-light-matrix"] {
+        let p = &r[0].baselines[name];
+        assert!(p.one_bounce.max < 1e-6 && p.two_bounce.unwrap().max < 1e-6, "{name}: {p:?}");
+    }
 }
 
 #[test]

@@ -190,3 +190,50 @@ fn overlapping_sections_are_rejected() {
     let e = decode_err(&bytes);
     assert!(e.to_string().contains("overlap"), "{e}");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+    // Past the checksum: a file another program wrote with a valid CRC but wrong contents.
+    // Changing or cutting any byte of any section must give Ok or a clear error, never a panic.
+    #[test]
+    fn damaged_sections_with_a_valid_checksum_never_panic(
+        which in any::<prop::sample::Index>(), at in any::<prop::sample::Index>(),
+        value in any::<u8>(), cut in any::<bool>(),
+    ) {
+        let (ma, mi, mut s) = split(&example_bundle().to_bytes());
+        let i = which.index(s.len());
+        let payload = &mut s[i].1;
+        let p = at.index(payload.len());
+        if cut { payload.truncate(p); } else { payload[p] = value; }
+        match Bundle::from_bytes(&join(ma, mi, &s)) {
+            Ok(b) => prop_assert!(b.to_rgb(sharp_bundle::DisplaySpace::Xyz).iter().all(|v| v.is_finite())),
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+    }
+}
+
+#[test]
+fn every_section_byte_change_and_cut_with_a_valid_checksum_is_handled() {
+    let (ma, mi, s0) = split(&example_bundle().to_bytes());
+    let mut rejected = 0;
+    let mut total = 0;
+    for i in 0..s0.len() {
+        for p in 0..s0[i].1.len() {
+            for edit in 0..3 {
+                let mut s = s0.clone();
+                match edit {
+                    0 => s[i].1[p] ^= 0xFF,
+                    1 => s[i].1[p] ^= 0x01,
+                    _ => s[i].1.truncate(p),
+                }
+                total += 1;
+                // Ok is allowed (e.g. a changed character of a name); a panic is not.
+                if Bundle::from_bytes(&join(ma, mi, &s)).is_err() {
+                    rejected += 1;
+                }
+            }
+        }
+    }
+    // Every cut of a section is an error (contents no longer fit), so at least a third.
+    assert!(rejected * 3 >= total, "{rejected} of {total} rejected");
+}

@@ -116,7 +116,12 @@ fn fit_and_check_outputs(dir: &Path, label: &str, lights: &str, materials: &str,
         }
     }
     let table = dir.join(format!("{label}.convert.json"));
-    ok(&["convert", bundle.to_str().unwrap(), "--out", table.to_str().unwrap()]);
+    // `convert` takes repeated values (space-separated), not the comma lists of `fit`.
+    let mut conv_args = vec!["convert", bundle.to_str().unwrap(), "--out", table.to_str().unwrap(), "--lights"];
+    conv_args.extend(lights.split(','));
+    conv_args.push("--materials");
+    conv_args.extend(materials.split(','));
+    ok(&conv_args);
     let conv: Value = serde_json::from_str(&std::fs::read_to_string(&table).unwrap()).unwrap();
     assert_finite_json(&conv, &format!("{label} convert"));
     report.clone()
@@ -197,14 +202,14 @@ fn auto_m_stops_at_the_rank_and_says_so() {
     let out = dir.path().join("auto.sharp");
     let o = out.to_str().unwrap();
     let fit = ok(&["fit", "--lights", "D65", "--materials", &hard("linear_combination.csv"), "--m", "auto", "--bounces", "1", "--target-de", "1e-9", "--pairs", "100", "--out", o]);
-    let stderr = String::from_utf8_lossy(&fit.stderr);
+    let said = format!("{}{}", String::from_utf8_lossy(&fit.stdout), String::from_utf8_lossy(&fit.stderr));
     let doc = inspect_json(&out);
     let auto = &doc["report"]["auto_m"];
     let reason = auto["reason"].as_str().unwrap();
     println!("{reason}");
     assert_eq!(doc["m"].as_u64(), Some(3), "auto m must stop at the rank 3");
     assert!(reason.contains("rank"), "the reason must say the rank stopped the search: {reason}");
-    assert!(stderr.contains("rank"), "the summary must say so too:\n{stderr}");
+    assert!(said.contains("rank"), "the summary must say so too:\n{said}");
 }
 
 /// Parses `tests/data/ingest/EXPECTED.csv` (quoted fields may hold commas).
@@ -297,7 +302,7 @@ fn corrupted_bundles_are_refused_by_every_reader() {
         fails(&["codegen", "--lang", "wgsl", "--out", code.to_str().unwrap(), b]);
         assert!(!code.exists(), "{what}: codegen wrote output from a damaged bundle");
         let table = d.join("bad.json");
-        fails(&["convert", b, "--out", table.to_str().unwrap()]);
+        fails(&["convert", b, "--materials", "colorchecker24", "--out", table.to_str().unwrap()]);
         assert!(!table.exists(), "{what}: convert wrote output from a damaged bundle");
     }
 }

@@ -51,12 +51,21 @@ pub struct Diagnostic {
 impl Diagnostic {
     /// An error with no location yet.
     pub fn error(message: impl Into<String>) -> Self {
-        Diagnostic { severity: Severity::Error, file: None, line: None, column: None, message: message.into() }
+        Diagnostic {
+            severity: Severity::Error,
+            file: None,
+            line: None,
+            column: None,
+            message: message.into(),
+        }
     }
 
     /// A warning with no location yet.
     pub fn warning(message: impl Into<String>) -> Self {
-        Diagnostic { severity: Severity::Warning, ..Diagnostic::error(message) }
+        Diagnostic {
+            severity: Severity::Warning,
+            ..Diagnostic::error(message)
+        }
     }
 
     /// The same diagnostic located at `line`, `column` (both 1-based).
@@ -120,7 +129,11 @@ impl fmt::Display for Diagnostic {
 
 /// Several diagnostics, displayed one per line (the error type of ingest and load).
 pub(crate) fn join(diags: &[Diagnostic]) -> String {
-    diags.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n")
+    diags
+        .iter()
+        .map(|d| d.to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// Drops repeated diagnostics (same place, same message), keeping the first of each.
@@ -129,5 +142,8 @@ pub(crate) fn join(diags: &[Diagnostic]) -> String {
 /// would otherwise be reported once per column.
 pub(crate) fn dedup(diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
     let mut seen = std::collections::HashSet::new();
-    diags.into_iter().filter(|d| seen.insert(d.clone())).collect()
+    diags
+        .into_iter()
+        .filter(|d| seen.insert(d.clone()))
+        .collect()
 }

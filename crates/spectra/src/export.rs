@@ -9,7 +9,11 @@ use crate::SpectrumSet;
 pub fn format_value(v: f64) -> String {
     let v = if v == 0.0 { 0.0 } else { v };
     let a = v.abs();
-    if a != 0.0 && !(1e-5..1e16).contains(&a) { format!("{v:e}") } else { format!("{v}") }
+    if a != 0.0 && !(1e-5..1e16).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 /// A wavelength as text, rounded to 1e-6 nm so that `400 + 3 * 0.1` prints `400.3`.
@@ -20,8 +24,15 @@ pub fn format_wavelength(nm: f64) -> String {
 /// A CSV field: quoted (with `""` for quotes) when it holds a comma, quote, semicolon, line
 /// break or leading/trailing space; otherwise as is.
 pub fn csv_field(s: &str) -> String {
-    let needs = s.contains([',', '"', ';', '\n', '\r']) || s.starts_with(' ') || s.ends_with(' ') || s.is_empty();
-    if needs { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
+    let needs = s.contains([',', '"', ';', '\n', '\r'])
+        || s.starts_with(' ')
+        || s.ends_with(' ')
+        || s.is_empty();
+    if needs {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
 }
 
 /// The set as a wide CSV: header `wavelength_nm,<name>,...`, one row per grid wavelength,
@@ -58,7 +69,15 @@ mod tests {
 
     #[test]
     fn values_round_trip_and_are_short() {
-        for v in [0.1, 1.0 / 3.0, 1e-20, 123456.789, 5e-324, 1.7976931348623157e308, 0.0] {
+        for v in [
+            0.1,
+            1.0 / 3.0,
+            1e-20,
+            123456.789,
+            5e-324,
+            1.7976931348623157e308,
+            0.0,
+        ] {
             assert_eq!(format_value(v).parse::<f64>().unwrap(), v);
         }
         assert_eq!(format_value(-0.0), "0");

@@ -56,7 +56,12 @@ impl Grid {
     /// `end_nm - start_nm` must be a whole number of steps (to 1e-6 nm), the grid must have at
     /// least two samples and lie within 300-1000 nm.
     pub fn new(start_nm: f64, end_nm: f64, step_nm: f64) -> Result<Self, GridError> {
-        let invalid = |why| GridError::Invalid { start: start_nm, end: end_nm, step: step_nm, why };
+        let invalid = |why| GridError::Invalid {
+            start: start_nm,
+            end: end_nm,
+            step: step_nm,
+            why,
+        };
         if !(start_nm.is_finite() && end_nm.is_finite() && step_nm.is_finite()) {
             return Err(invalid("values must be finite"));
         }
@@ -79,12 +84,20 @@ impl Grid {
             return Err(invalid("more than 100000 samples"));
         }
         let len = steps.round() as usize + 1;
-        Ok(Grid { start_nm, step_nm, len })
+        Ok(Grid {
+            start_nm,
+            step_nm,
+            len,
+        })
     }
 
     /// The project's default grid: 400-700 nm every 5 nm, 61 samples.
     pub fn visible_5nm() -> Self {
-        Grid { start_nm: 400.0, step_nm: 5.0, len: 61 }
+        Grid {
+            start_nm: 400.0,
+            step_nm: 5.0,
+            len: 61,
+        }
     }
 
     /// First wavelength (nm).
@@ -164,7 +177,11 @@ impl FromStr for Grid {
         if parts.len() != 3 {
             return Err(GridError::Syntax(s.to_string()));
         }
-        let num = |t: &str| t.trim().parse::<f64>().map_err(|_| GridError::Syntax(s.to_string()));
+        let num = |t: &str| {
+            t.trim()
+                .parse::<f64>()
+                .map_err(|_| GridError::Syntax(s.to_string()))
+        };
         Grid::new(num(parts[0])?, num(parts[1])?, num(parts[2])?)
     }
 }

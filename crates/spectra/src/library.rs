@@ -34,51 +34,147 @@ const ILLUMINANTS: &[(&str, &str)] = &[
     ("F10", include_str!("../../../spectra/illuminants/F10.csv")),
     ("F11", include_str!("../../../spectra/illuminants/F11.csv")),
     ("F12", include_str!("../../../spectra/illuminants/F12.csv")),
-    ("FL3.1", include_str!("../../../spectra/illuminants/FL3.1.csv")),
-    ("FL3.2", include_str!("../../../spectra/illuminants/FL3.2.csv")),
-    ("FL3.3", include_str!("../../../spectra/illuminants/FL3.3.csv")),
-    ("FL3.4", include_str!("../../../spectra/illuminants/FL3.4.csv")),
-    ("FL3.5", include_str!("../../../spectra/illuminants/FL3.5.csv")),
-    ("FL3.6", include_str!("../../../spectra/illuminants/FL3.6.csv")),
-    ("FL3.7", include_str!("../../../spectra/illuminants/FL3.7.csv")),
-    ("FL3.8", include_str!("../../../spectra/illuminants/FL3.8.csv")),
-    ("FL3.9", include_str!("../../../spectra/illuminants/FL3.9.csv")),
-    ("FL3.10", include_str!("../../../spectra/illuminants/FL3.10.csv")),
-    ("FL3.11", include_str!("../../../spectra/illuminants/FL3.11.csv")),
-    ("FL3.12", include_str!("../../../spectra/illuminants/FL3.12.csv")),
-    ("FL3.13", include_str!("../../../spectra/illuminants/FL3.13.csv")),
-    ("FL3.14", include_str!("../../../spectra/illuminants/FL3.14.csv")),
-    ("FL3.15", include_str!("../../../spectra/illuminants/FL3.15.csv")),
+    (
+        "FL3.1",
+        include_str!("../../../spectra/illuminants/FL3.1.csv"),
+    ),
+    (
+        "FL3.2",
+        include_str!("../../../spectra/illuminants/FL3.2.csv"),
+    ),
+    (
+        "FL3.3",
+        include_str!("../../../spectra/illuminants/FL3.3.csv"),
+    ),
+    (
+        "FL3.4",
+        include_str!("../../../spectra/illuminants/FL3.4.csv"),
+    ),
+    (
+        "FL3.5",
+        include_str!("../../../spectra/illuminants/FL3.5.csv"),
+    ),
+    (
+        "FL3.6",
+        include_str!("../../../spectra/illuminants/FL3.6.csv"),
+    ),
+    (
+        "FL3.7",
+        include_str!("../../../spectra/illuminants/FL3.7.csv"),
+    ),
+    (
+        "FL3.8",
+        include_str!("../../../spectra/illuminants/FL3.8.csv"),
+    ),
+    (
+        "FL3.9",
+        include_str!("../../../spectra/illuminants/FL3.9.csv"),
+    ),
+    (
+        "FL3.10",
+        include_str!("../../../spectra/illuminants/FL3.10.csv"),
+    ),
+    (
+        "FL3.11",
+        include_str!("../../../spectra/illuminants/FL3.11.csv"),
+    ),
+    (
+        "FL3.12",
+        include_str!("../../../spectra/illuminants/FL3.12.csv"),
+    ),
+    (
+        "FL3.13",
+        include_str!("../../../spectra/illuminants/FL3.13.csv"),
+    ),
+    (
+        "FL3.14",
+        include_str!("../../../spectra/illuminants/FL3.14.csv"),
+    ),
+    (
+        "FL3.15",
+        include_str!("../../../spectra/illuminants/FL3.15.csv"),
+    ),
     ("HP1", include_str!("../../../spectra/illuminants/HP1.csv")),
     ("HP2", include_str!("../../../spectra/illuminants/HP2.csv")),
     ("HP3", include_str!("../../../spectra/illuminants/HP3.csv")),
     ("HP4", include_str!("../../../spectra/illuminants/HP4.csv")),
     ("HP5", include_str!("../../../spectra/illuminants/HP5.csv")),
-    ("LED-B1", include_str!("../../../spectra/illuminants/LED-B1.csv")),
-    ("LED-B2", include_str!("../../../spectra/illuminants/LED-B2.csv")),
-    ("LED-B3", include_str!("../../../spectra/illuminants/LED-B3.csv")),
-    ("LED-B4", include_str!("../../../spectra/illuminants/LED-B4.csv")),
-    ("LED-B5", include_str!("../../../spectra/illuminants/LED-B5.csv")),
-    ("LED-BH1", include_str!("../../../spectra/illuminants/LED-BH1.csv")),
-    ("LED-RGB1", include_str!("../../../spectra/illuminants/LED-RGB1.csv")),
-    ("LED-V1", include_str!("../../../spectra/illuminants/LED-V1.csv")),
-    ("LED-V2", include_str!("../../../spectra/illuminants/LED-V2.csv")),
-    ("cornell-box-light", include_str!("../../../spectra/illuminants/cornell-box-light.csv")),
+    (
+        "LED-B1",
+        include_str!("../../../spectra/illuminants/LED-B1.csv"),
+    ),
+    (
+        "LED-B2",
+        include_str!("../../../spectra/illuminants/LED-B2.csv"),
+    ),
+    (
+        "LED-B3",
+        include_str!("../../../spectra/illuminants/LED-B3.csv"),
+    ),
+    (
+        "LED-B4",
+        include_str!("../../../spectra/illuminants/LED-B4.csv"),
+    ),
+    (
+        "LED-B5",
+        include_str!("../../../spectra/illuminants/LED-B5.csv"),
+    ),
+    (
+        "LED-BH1",
+        include_str!("../../../spectra/illuminants/LED-BH1.csv"),
+    ),
+    (
+        "LED-RGB1",
+        include_str!("../../../spectra/illuminants/LED-RGB1.csv"),
+    ),
+    (
+        "LED-V1",
+        include_str!("../../../spectra/illuminants/LED-V1.csv"),
+    ),
+    (
+        "LED-V2",
+        include_str!("../../../spectra/illuminants/LED-V2.csv"),
+    ),
+    (
+        "cornell-box-light",
+        include_str!("../../../spectra/illuminants/cornell-box-light.csv"),
+    ),
 ];
 
 /// Bundled reflectance sets: `(name, CSV text)`.
 const REFLECTANCE_SETS: &[(&str, &str)] = &[
-    ("colorchecker24", include_str!("../../../spectra/reflectances/colorchecker24.csv")),
-    ("munsell1269", include_str!("../../../spectra/reflectances/munsell1269.csv")),
-    ("cie224-r99", include_str!("../../../spectra/reflectances/cie224_r99.csv")),
-    ("cie13.3-tcs", include_str!("../../../spectra/reflectances/cie133_tcs.csv")),
-    ("cornell-box", include_str!("../../../spectra/reflectances/cornell_box.csv")),
+    (
+        "colorchecker24",
+        include_str!("../../../spectra/reflectances/colorchecker24.csv"),
+    ),
+    (
+        "munsell1269",
+        include_str!("../../../spectra/reflectances/munsell1269.csv"),
+    ),
+    (
+        "cie224-r99",
+        include_str!("../../../spectra/reflectances/cie224_r99.csv"),
+    ),
+    (
+        "cie13.3-tcs",
+        include_str!("../../../spectra/reflectances/cie133_tcs.csv"),
+    ),
+    (
+        "cornell-box",
+        include_str!("../../../spectra/reflectances/cornell_box.csv"),
+    ),
 ];
 
 /// Bundled colour-matching functions: `(name, CSV text with x_bar, y_bar, z_bar)`.
 const OBSERVERS: &[(&str, &str)] = &[
-    ("cie1931-2", include_str!("../../../spectra/observers/cie1931_2deg.csv")),
-    ("cie1964-10", include_str!("../../../spectra/observers/cie1964_10deg.csv")),
+    (
+        "cie1931-2",
+        include_str!("../../../spectra/observers/cie1931_2deg.csv"),
+    ),
+    (
+        "cie1964-10",
+        include_str!("../../../spectra/observers/cie1964_10deg.csv"),
+    ),
 ];
 
 /// Why a library lookup failed.
@@ -122,7 +218,11 @@ pub fn observer_names() -> Vec<&'static str> {
     OBSERVERS.iter().map(|e| e.0).collect()
 }
 
-fn find(table: &'static [(&'static str, &'static str)], what: &'static str, name: &str) -> Result<(&'static str, &'static str), LibraryError> {
+fn find(
+    table: &'static [(&'static str, &'static str)],
+    what: &'static str,
+    name: &str,
+) -> Result<(&'static str, &'static str), LibraryError> {
     table
         .iter()
         .find(|e| e.0.eq_ignore_ascii_case(name.trim()))
@@ -141,38 +241,65 @@ pub fn canonical_illuminant_name(name: &str) -> Option<&'static str> {
 
 /// The canonical spelling of a bundled reflectance set name, if it exists.
 pub fn canonical_reflectance_set_name(name: &str) -> Option<&'static str> {
-    find(REFLECTANCE_SETS, "reflectance set", name).ok().map(|e| e.0)
+    find(REFLECTANCE_SETS, "reflectance set", name)
+        .ok()
+        .map(|e| e.0)
 }
 
 type Cache = Mutex<HashMap<&'static str, Arc<Vec<TabulatedSpectrum>>>>;
 
 /// Parses an embedded table once per process.
-fn tabulated(name: &'static str, text: &'static str, kind: SpectrumKind) -> Result<Arc<Vec<TabulatedSpectrum>>, LibraryError> {
+fn tabulated(
+    name: &'static str,
+    text: &'static str,
+    kind: SpectrumKind,
+) -> Result<Arc<Vec<TabulatedSpectrum>>, LibraryError> {
     static CACHE: OnceLock<Cache> = OnceLock::new();
     let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
     if let Some(hit) = cache.lock().unwrap_or_else(|p| p.into_inner()).get(name) {
         return Ok(hit.clone());
     }
-    let opts = IngestOptions { kind, scale: Scale::Fraction, strict: false, format: Some(Format::Csv) };
+    let opts = IngestOptions {
+        kind,
+        scale: Scale::Fraction,
+        strict: false,
+        format: Some(Format::Csv),
+    };
     let path = Path::new("spectra").join(format!("{name}.csv"));
-    let got = ingest::read_bytes(text.as_bytes(), &path, &opts)
-        .map_err(|e| LibraryError::Data { name: name.to_string(), message: e.to_string() })?;
+    let got =
+        ingest::read_bytes(text.as_bytes(), &path, &opts).map_err(|e| LibraryError::Data {
+            name: name.to_string(),
+            message: e.to_string(),
+        })?;
     let v = Arc::new(got.spectra);
-    cache.lock().unwrap_or_else(|p| p.into_inner()).insert(name, v.clone());
+    cache
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .insert(name, v.clone());
     Ok(v)
 }
 
 /// Library data is trusted: gaps of any width are interpolated (see the module docs).
 fn library_resample_options(strict: bool) -> ResampleOptions {
-    ResampleOptions { strict, max_hole_nm: f64::INFINITY }
+    ResampleOptions {
+        strict,
+        max_hole_nm: f64::INFINITY,
+    }
 }
 
 /// The bundled illuminant `name` on `grid`, with the warnings of resampling (a grid reaching
 /// beyond the table is extended with constants; with `strict` that is an error).
-pub fn illuminant_with_warnings(name: &str, grid: &Grid, strict: bool) -> Result<(SampledSpectrum, Vec<Diagnostic>), LibraryError> {
+pub fn illuminant_with_warnings(
+    name: &str,
+    grid: &Grid,
+    strict: bool,
+) -> Result<(SampledSpectrum, Vec<Diagnostic>), LibraryError> {
     let (key, text) = find(ILLUMINANTS, "illuminant", name)?;
     let table = tabulated(key, text, SpectrumKind::Illuminant)?;
-    let spec = table.first().ok_or_else(|| LibraryError::Data { name: key.into(), message: "no spectrum".into() })?;
+    let spec = table.first().ok_or_else(|| LibraryError::Data {
+        name: key.into(),
+        message: "no spectrum".into(),
+    })?;
     let (mut s, w) = resample::to_grid(spec, grid, &library_resample_options(strict))?;
     s.name = key.to_string();
     Ok((s, w))
@@ -191,7 +318,11 @@ pub fn illuminant(name: &str, grid: &Grid) -> Result<SampledSpectrum, LibraryErr
 }
 
 /// The bundled reflectance set `set` on `grid`, with the warnings of resampling.
-pub fn reflectances_with_warnings(set: &str, grid: &Grid, strict: bool) -> Result<(SpectrumSet, Vec<Diagnostic>), LibraryError> {
+pub fn reflectances_with_warnings(
+    set: &str,
+    grid: &Grid,
+    strict: bool,
+) -> Result<(SpectrumSet, Vec<Diagnostic>), LibraryError> {
     let (key, text) = find(REFLECTANCE_SETS, "reflectance set", set)?;
     let table = tabulated(key, text, SpectrumKind::Reflectance)?;
     let mut out = SpectrumSet::new(*grid, SpectrumKind::Reflectance);
@@ -223,7 +354,10 @@ pub fn observer_table(name: &str) -> Result<[TabulatedSpectrum; 3], LibraryError
     let table = tabulated(key, text, SpectrumKind::Illuminant)?;
     match table.as_slice() {
         [x, y, z] => Ok([x.clone(), y.clone(), z.clone()]),
-        _ => Err(LibraryError::Data { name: key.into(), message: format!("{} columns, expected 3", table.len()) }),
+        _ => Err(LibraryError::Data {
+            name: key.into(),
+            message: format!("{} columns, expected 3", table.len()),
+        }),
     }
 }
 
@@ -243,7 +377,10 @@ mod tests {
         }
         for n in observer_names() {
             let [x, y, z] = observer_table(n).unwrap();
-            assert_eq!((x.name.as_str(), y.name.as_str(), z.name.as_str()), ("x_bar", "y_bar", "z_bar"));
+            assert_eq!(
+                (x.name.as_str(), y.name.as_str(), z.name.as_str()),
+                ("x_bar", "y_bar", "z_bar")
+            );
         }
     }
 
@@ -253,7 +390,10 @@ mod tests {
         assert_eq!(illuminant("led-b1", &g).unwrap().name, "LED-B1");
         assert_eq!(reflectances("MUNSELL1269", &g).unwrap().len(), 1269);
         let e = illuminant("D66", &g).unwrap_err().to_string();
-        assert!(e.contains("unknown illuminant 'D66'") && e.contains("D65"), "{e}");
+        assert!(
+            e.contains("unknown illuminant 'D66'") && e.contains("D65"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -7,7 +7,7 @@
 use crate::diagnostic::join;
 use crate::ingest::{self, Format, IngestOptions, SourceLocation};
 use crate::resample::{self, ResampleOptions};
-use crate::{library, Diagnostic, Grid, SampledSpectrum, SpectrumKind, SpectrumSet};
+use crate::{Diagnostic, Grid, SampledSpectrum, SpectrumKind, SpectrumSet, library};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -88,7 +88,10 @@ pub fn load_file(path: &Path, grid: &Grid, opts: &IngestOptions) -> FileReport {
     };
     report.summary = Some(summarise(&got));
     report.diagnostics.extend(got.warnings);
-    let ropts = ResampleOptions { strict: opts.strict, ..ResampleOptions::default() };
+    let ropts = ResampleOptions {
+        strict: opts.strict,
+        ..ResampleOptions::default()
+    };
     for (spec, at) in got.spectra.iter().zip(got.locations) {
         let locate = |d: Diagnostic| d.at(at.line, at.column).in_file(path);
         match resample::to_grid(spec, grid, &ropts) {
@@ -111,7 +114,11 @@ pub fn load_file(path: &Path, grid: &Grid, opts: &IngestOptions) -> FileReport {
                     _ => None,
                 };
                 match resumes {
-                    Some(&(line, col)) => report.diagnostics.push(e.to_diagnostic().at(line as usize, col as usize).in_file(path)),
+                    Some(&(line, col)) => report.diagnostics.push(
+                        e.to_diagnostic()
+                            .at(line as usize, col as usize)
+                            .in_file(path),
+                    ),
                     None => report.diagnostics.push(locate(e.to_diagnostic())),
                 }
             }
@@ -133,19 +140,37 @@ fn summarise(got: &ingest::Ingested) -> FileSummary {
             hi = hi.max(d[1] - d[0]);
         }
     }
-    let spacing = if hi - lo <= 1e-6 { Spacing::Uniform((lo * 1e6).round() / 1e6) } else { Spacing::Irregular { min: lo, max: hi } };
-    FileSummary { format: got.format, spectra: got.spectra.len(), min_nm, max_nm, spacing }
+    let spacing = if hi - lo <= 1e-6 {
+        Spacing::Uniform((lo * 1e6).round() / 1e6)
+    } else {
+        Spacing::Irregular { min: lo, max: hi }
+    };
+    FileSummary {
+        format: got.format,
+        spectra: got.spectra.len(),
+        min_nm,
+        max_nm,
+        spacing,
+    }
 }
 
 /// Reads every file, brings every spectrum onto `grid`, and checks that names are unique
 /// across all files. Returns the set (in file order) and the warnings, or every problem.
-pub fn load_set(paths: &[PathBuf], grid: &Grid, opts: &IngestOptions) -> Result<(SpectrumSet, Vec<Diagnostic>), LoadError> {
+pub fn load_set(
+    paths: &[PathBuf],
+    grid: &Grid,
+    opts: &IngestOptions,
+) -> Result<(SpectrumSet, Vec<Diagnostic>), LoadError> {
     let reports: Vec<FileReport> = paths.iter().map(|p| load_file(p, grid, opts)).collect();
     merge(reports, grid, opts.kind)
 }
 
 /// Merges file reports into one set, adding an error for every name seen before.
-fn merge(reports: Vec<FileReport>, grid: &Grid, kind: SpectrumKind) -> Result<(SpectrumSet, Vec<Diagnostic>), LoadError> {
+fn merge(
+    reports: Vec<FileReport>,
+    grid: &Grid,
+    kind: SpectrumKind,
+) -> Result<(SpectrumSet, Vec<Diagnostic>), LoadError> {
     let duplicates = duplicate_names(&reports);
     let mut set = SpectrumSet::new(*grid, kind);
     let mut diagnostics = Vec::new();
@@ -171,13 +196,25 @@ pub fn duplicate_names(reports: &[FileReport]) -> Vec<Diagnostic> {
     let mut seen: HashMap<&str, &SourceLocation> = HashMap::new();
     let mut out = Vec::new();
     let place = |l: &SourceLocation| {
-        if l.line == 0 { l.file.display().to_string() } else { format!("{}:{}:{}", l.file.display(), l.line, l.column) }
+        if l.line == 0 {
+            l.file.display().to_string()
+        } else {
+            format!("{}:{}:{}", l.file.display(), l.line, l.column)
+        }
     };
     for r in reports {
         for (s, at) in r.spectra.iter().zip(&r.locations) {
             if let Some(first) = seen.get(s.name.as_str()) {
-                let d = Diagnostic::error(format!("duplicate spectrum name '{}': already read from {}", s.name, place(first)));
-                let d = if at.line == 0 { d } else { d.at(at.line, at.column) };
+                let d = Diagnostic::error(format!(
+                    "duplicate spectrum name '{}': already read from {}",
+                    s.name,
+                    place(first)
+                ));
+                let d = if at.line == 0 {
+                    d
+                } else {
+                    d.at(at.line, at.column)
+                };
                 out.push(d.in_file(&at.file));
             } else {
                 seen.insert(&s.name, at);
@@ -188,9 +225,22 @@ pub fn duplicate_names(reports: &[FileReport]) -> Vec<Diagnostic> {
 }
 
 /// A library entry as a "file report"; its locations have line 0 (it is not a file).
-fn library_report(name: &str, spectra: Vec<SampledSpectrum>, warnings: Vec<Diagnostic>, strict: bool) -> FileReport {
+fn library_report(
+    name: &str,
+    spectra: Vec<SampledSpectrum>,
+    warnings: Vec<Diagnostic>,
+    strict: bool,
+) -> FileReport {
     let path = PathBuf::from(format!("library:{name}"));
-    let locations = spectra.iter().map(|_| SourceLocation { file: path.clone(), line: 0, column: 0, wavelength_at: Vec::new() }).collect();
+    let locations = spectra
+        .iter()
+        .map(|_| SourceLocation {
+            file: path.clone(),
+            line: 0,
+            column: 0,
+            wavelength_at: Vec::new(),
+        })
+        .collect();
     let diagnostics = warnings
         .into_iter()
         .map(|w| {
@@ -198,7 +248,13 @@ fn library_report(name: &str, spectra: Vec<SampledSpectrum>, warnings: Vec<Diagn
             if strict { w.into_error() } else { w }
         })
         .collect();
-    FileReport { path, spectra, locations, diagnostics, summary: None }
+    FileReport {
+        path,
+        spectra,
+        locations,
+        diagnostics,
+        summary: None,
+    }
 }
 
 fn library_failure(spec: &str, e: library::LibraryError) -> FileReport {
@@ -214,8 +270,15 @@ fn library_failure(spec: &str, e: library::LibraryError) -> FileReport {
 /// Lights for a computation: each spec is a bundled illuminant name (`D65`, `F2`, `LED-B1`,
 /// ..., case-insensitive) or a file path. A name that is both resolves to the library; write
 /// `./D65` for the file. Files are read as illuminants whatever `opts.kind` says.
-pub fn resolve_lights(specs: &[String], grid: &Grid, opts: &IngestOptions) -> Result<(SpectrumSet, Vec<Diagnostic>), LoadError> {
-    let opts = IngestOptions { kind: SpectrumKind::Illuminant, ..opts.clone() };
+pub fn resolve_lights(
+    specs: &[String],
+    grid: &Grid,
+    opts: &IngestOptions,
+) -> Result<(SpectrumSet, Vec<Diagnostic>), LoadError> {
+    let opts = IngestOptions {
+        kind: SpectrumKind::Illuminant,
+        ..opts.clone()
+    };
     let mut reports = Vec::new();
     for spec in specs {
         if let Some(name) = library::canonical_illuminant_name(spec) {
@@ -235,8 +298,15 @@ pub fn resolve_lights(specs: &[String], grid: &Grid, opts: &IngestOptions) -> Re
 /// Materials for a computation: each spec is a bundled reflectance set (`colorchecker24`,
 /// `munsell1269`, `cie224-r99`, `cie13.3-tcs`, `cornell-box`; case-insensitive) or a file
 /// path. Files are read as reflectances whatever `opts.kind` says.
-pub fn resolve_materials(specs: &[String], grid: &Grid, opts: &IngestOptions) -> Result<(SpectrumSet, Vec<Diagnostic>), LoadError> {
-    let opts = IngestOptions { kind: SpectrumKind::Reflectance, ..opts.clone() };
+pub fn resolve_materials(
+    specs: &[String],
+    grid: &Grid,
+    opts: &IngestOptions,
+) -> Result<(SpectrumSet, Vec<Diagnostic>), LoadError> {
+    let opts = IngestOptions {
+        kind: SpectrumKind::Reflectance,
+        ..opts.clone()
+    };
     let mut reports = Vec::new();
     for spec in specs {
         if let Some(name) = library::canonical_reflectance_set_name(spec) {
@@ -247,7 +317,11 @@ pub fn resolve_materials(specs: &[String], grid: &Grid, opts: &IngestOptions) ->
         } else if Path::new(spec).is_file() {
             reports.push(load_file(Path::new(spec), grid, &opts));
         } else {
-            reports.push(unresolved(spec, "reflectance set", &library::reflectance_set_names()));
+            reports.push(unresolved(
+                spec,
+                "reflectance set",
+                &library::reflectance_set_names(),
+            ));
         }
     }
     merge(reports, grid, SpectrumKind::Reflectance)
@@ -258,11 +332,13 @@ fn unresolved(spec: &str, what: &str, known: &[&str]) -> FileReport {
         path: PathBuf::from(spec),
         spectra: Vec::new(),
         locations: Vec::new(),
-        diagnostics: vec![Diagnostic::error(format!(
-            "'{spec}' is neither a bundled {what} ({}) nor an existing file",
-            known.join(", ")
-        ))
-        .in_file(spec)],
+        diagnostics: vec![
+            Diagnostic::error(format!(
+                "'{spec}' is neither a bundled {what} ({}) nor an existing file",
+                known.join(", ")
+            ))
+            .in_file(spec),
+        ],
         summary: None,
     }
 }
@@ -291,24 +367,44 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let lamp = write(dir.path(), "lamp.csv", &flat("my lamp", 1.0));
         let g = Grid::default();
-        let specs = vec!["d65".to_string(), lamp.to_string_lossy().into_owned(), "F2".to_string()];
+        let specs = vec![
+            "d65".to_string(),
+            lamp.to_string_lossy().into_owned(),
+            "F2".to_string(),
+        ];
         let (set, warnings) = resolve_lights(&specs, &g, &IngestOptions::default()).unwrap();
         assert!(warnings.is_empty(), "{warnings:?}");
         assert_eq!(set.names(), ["D65", "my lamp", "F2"]);
         assert_eq!(set.kind, SpectrumKind::Illuminant);
         let e = resolve_lights(&["D66".to_string()], &g, &IngestOptions::default()).unwrap_err();
-        assert!(e.to_string().contains("'D66' is neither a bundled illuminant"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("'D66' is neither a bundled illuminant"),
+            "{e}"
+        );
     }
 
     #[test]
     fn materials_resolve_and_names_stay_unique() {
         let dir = tempfile::tempdir().unwrap();
         let g = Grid::default();
-        let (set, _) = resolve_materials(&["ColorChecker24".into(), "cornell-box".into()], &g, &IngestOptions::default()).unwrap();
+        let (set, _) = resolve_materials(
+            &["ColorChecker24".into(), "cornell-box".into()],
+            &g,
+            &IngestOptions::default(),
+        )
+        .unwrap();
         assert_eq!(set.len(), 27);
         let clash = write(dir.path(), "clash.csv", &flat("blue sky", 0.1));
-        let e = resolve_materials(&["colorchecker24".into(), clash.to_string_lossy().into_owned()], &g, &IngestOptions::default())
-            .unwrap_err();
+        let e = resolve_materials(
+            &[
+                "colorchecker24".into(),
+                clash.to_string_lossy().into_owned(),
+            ],
+            &g,
+            &IngestOptions::default(),
+        )
+        .unwrap_err();
         let msg = e.to_string();
         assert!(msg.contains("clash.csv:1:2: error: duplicate spectrum name 'blue sky': already read from library:colorchecker24"), "{msg}");
     }
@@ -318,12 +414,33 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let good = write(dir.path(), "good.csv", &flat("a", 0.1));
         let bad = write(dir.path(), "bad.csv", "nm,b\n400,x\n700,0.2\n");
-        let narrow = write(dir.path(), "narrow.csv", "nm,c\n450,0.1\n460,0.2\n470,0.2\n");
+        let narrow = write(
+            dir.path(),
+            "narrow.csv",
+            "nm,c\n450,0.1\n460,0.2\n470,0.2\n",
+        );
         let g = Grid::default();
-        let e = load_set(&[good.clone(), bad.clone(), narrow.clone()], &g, &IngestOptions::default()).unwrap_err();
+        let e = load_set(
+            &[good.clone(), bad.clone(), narrow.clone()],
+            &g,
+            &IngestOptions::default(),
+        )
+        .unwrap_err();
         let lines: Vec<String> = e.diagnostics.iter().map(|d| d.to_string()).collect();
-        assert!(lines.iter().any(|l| l.starts_with(&format!("{}:2:2: error: non-numeric cell 'x'", bad.display()))), "{lines:?}");
-        assert!(lines.iter().any(|l| l.starts_with(&format!("{}:1:2: warning: spectrum 'c' covers 450-470 nm", narrow.display()))), "{lines:?}");
+        assert!(
+            lines.iter().any(|l| l.starts_with(&format!(
+                "{}:2:2: error: non-numeric cell 'x'",
+                bad.display()
+            ))),
+            "{lines:?}"
+        );
+        assert!(
+            lines.iter().any(|l| l.starts_with(&format!(
+                "{}:1:2: warning: spectrum 'c' covers 450-470 nm",
+                narrow.display()
+            ))),
+            "{lines:?}"
+        );
         let (set, warnings) = load_set(&[good, narrow], &g, &IngestOptions::default()).unwrap();
         assert_eq!(set.names(), ["a", "c"]);
         assert_eq!(warnings.len(), 1);

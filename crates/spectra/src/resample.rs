@@ -55,7 +55,10 @@ pub struct ResampleOptions {
 impl Default for ResampleOptions {
     /// Not strict, 20 nm holes.
     fn default() -> Self {
-        ResampleOptions { strict: false, max_hole_nm: MAX_HOLE_NM }
+        ResampleOptions {
+            strict: false,
+            max_hole_nm: MAX_HOLE_NM,
+        }
     }
 }
 
@@ -96,7 +99,9 @@ pub enum ResampleError {
         grid: Grid,
     },
     /// Strict mode: the grid reaches beyond the source.
-    #[error("spectrum '{name}' covers {from}-{to} nm but the grid {grid} needs data beyond it (strict: no extension)")]
+    #[error(
+        "spectrum '{name}' covers {from}-{to} nm but the grid {grid} needs data beyond it (strict: no extension)"
+    )]
     NotCovered {
         /// Spectrum name.
         name: String,
@@ -141,7 +146,9 @@ pub fn choose_method(spec: &TabulatedSpectrum, grid: &Grid) -> Method {
     let spacing = uniform_spacing(x);
     if let Some(s) = spacing {
         let offset = (grid.start_nm() - x[0]) / h;
-        if (s - h).abs() <= WAVELENGTH_TOLERANCE_NM && (offset - offset.round()).abs() * h <= WAVELENGTH_TOLERANCE_NM {
+        if (s - h).abs() <= WAVELENGTH_TOLERANCE_NM
+            && (offset - offset.round()).abs() * h <= WAVELENGTH_TOLERANCE_NM
+        {
             return Method::Copy;
         }
     }
@@ -176,14 +183,29 @@ pub fn to_grid(
     let y = &spec.values;
     let (first, last) = (x[0], x[x.len() - 1]);
     let name = || spec.name.clone();
-    if last < grid.start_nm() - WAVELENGTH_TOLERANCE_NM || first > grid.end_nm() + WAVELENGTH_TOLERANCE_NM {
-        return Err(ResampleError::NoOverlap { name: name(), from: first, to: last, grid: *grid });
+    if last < grid.start_nm() - WAVELENGTH_TOLERANCE_NM
+        || first > grid.end_nm() + WAVELENGTH_TOLERANCE_NM
+    {
+        return Err(ResampleError::NoOverlap {
+            name: name(),
+            from: first,
+            to: last,
+            grid: *grid,
+        });
     }
     let h = grid.step_nm();
     let (need_lo, need_hi) = (grid.start_nm() - 0.5 * h, grid.end_nm() + 0.5 * h);
     for w in x.windows(2) {
-        if w[1] - w[0] > opts.max_hole_nm + WAVELENGTH_TOLERANCE_NM && w[1] > need_lo && w[0] < need_hi {
-            return Err(ResampleError::Hole { name: name(), from: w[0], to: w[1], max: opts.max_hole_nm });
+        if w[1] - w[0] > opts.max_hole_nm + WAVELENGTH_TOLERANCE_NM
+            && w[1] > need_lo
+            && w[0] < need_hi
+        {
+            return Err(ResampleError::Hole {
+                name: name(),
+                from: w[0],
+                to: w[1],
+                max: opts.max_hole_nm,
+            });
         }
     }
     let mut warnings = Vec::new();
@@ -191,14 +213,23 @@ pub fn to_grid(
     let above = grid.end_nm() > last + WAVELENGTH_TOLERANCE_NM;
     if below || above {
         if opts.strict {
-            return Err(ResampleError::NotCovered { name: name(), from: first, to: last, grid: *grid });
+            return Err(ResampleError::NotCovered {
+                name: name(),
+                from: first,
+                to: last,
+                grid: *grid,
+            });
         }
         let mut parts = Vec::new();
         if below {
             parts.push(format!("{}-{first} nm with {}", grid.start_nm(), y[0]));
         }
         if above {
-            parts.push(format!("{last}-{} nm with {}", grid.end_nm(), y[y.len() - 1]));
+            parts.push(format!(
+                "{last}-{} nm with {}",
+                grid.end_nm(),
+                y[y.len() - 1]
+            ));
         }
         warnings.push(Diagnostic::warning(format!(
             "spectrum '{}' covers {first}-{last} nm; the grid {grid} was extended with constant values ({}) as CIE 15 does; --strict makes this an error",
@@ -212,13 +243,29 @@ pub fn to_grid(
         Method::Copy => centres.iter().map(|&c| linear_at(x, y, c)).collect(),
         Method::BinIntegral => {
             let cumulative = cumulative_integral(x, y);
-            let edges: Vec<f64> = (0..=grid.len()).map(|k| grid.start_nm() + (k as f64 - 0.5) * h).collect();
-            let at: Vec<f64> = edges.iter().map(|&e| integral_to(x, y, &cumulative, e)).collect();
+            let edges: Vec<f64> = (0..=grid.len())
+                .map(|k| grid.start_nm() + (k as f64 - 0.5) * h)
+                .collect();
+            let at: Vec<f64> = edges
+                .iter()
+                .map(|&e| integral_to(x, y, &cumulative, e))
+                .collect();
             at.windows(2).map(|w| (w[1] - w[0]) / h).collect()
         }
         Method::Sprague => {
             let sp = Sprague::new(x, y);
-            centres.iter().map(|&c| if c <= first { y[0] } else if c >= last { y[y.len() - 1] } else { sp.at(c) }).collect()
+            centres
+                .iter()
+                .map(|&c| {
+                    if c <= first {
+                        y[0]
+                    } else if c >= last {
+                        y[y.len() - 1]
+                    } else {
+                        sp.at(c)
+                    }
+                })
+                .collect()
         }
         Method::Linear => centres.iter().map(|&c| linear_at(x, y, c)).collect(),
     };
@@ -244,12 +291,20 @@ pub fn to_grid(
             *v = 0.0; // no -0.0 in outputs
         }
     }
-    Ok((SampledSpectrum::new(spec.name.clone(), *grid, values), warnings))
+    Ok((
+        SampledSpectrum::new(spec.name.clone(), *grid, values),
+        warnings,
+    ))
 }
 
 /// Rejects sources that ingest would have rejected (for spectra built in code).
 fn check_source(spec: &TabulatedSpectrum) -> Result<(), ResampleError> {
-    let bad = |why: &str| Err(ResampleError::InvalidSource { name: spec.name.clone(), why: why.to_string() });
+    let bad = |why: &str| {
+        Err(ResampleError::InvalidSource {
+            name: spec.name.clone(),
+            why: why.to_string(),
+        })
+    };
     let x = &spec.wavelengths_nm;
     if x.len() != spec.values.len() {
         return bad("wavelengths and values differ in length");
@@ -270,7 +325,9 @@ fn check_source(spec: &TabulatedSpectrum) -> Result<(), ResampleError> {
 /// (scaled by the number of samples, for decimal wavelengths such as 380.1).
 fn uniform_spacing(x: &[f64]) -> Option<f64> {
     let s = (x[x.len() - 1] - x[0]) / (x.len() - 1) as f64;
-    x.windows(2).all(|w| ((w[1] - w[0]) - s).abs() <= WAVELENGTH_TOLERANCE_NM).then_some(s)
+    x.windows(2)
+        .all(|w| ((w[1] - w[0]) - s).abs() <= WAVELENGTH_TOLERANCE_NM)
+        .then_some(s)
 }
 
 fn median_spacing(x: &[f64]) -> f64 {
@@ -342,8 +399,12 @@ impl Sprague {
     /// Interpolator through uniformly spaced `(x, y)`; `x.len() >= 6`.
     pub fn new(x: &[f64], y: &[f64]) -> Self {
         let n = x.len();
-        assert!(n >= 6 && y.len() == n, "Sprague needs at least 6 uniformly spaced samples");
-        let dot = |c: &[f64; 6], v: &[f64]| c.iter().zip(v).map(|(a, b)| a * b).sum::<f64>() / 209.0;
+        assert!(
+            n >= 6 && y.len() == n,
+            "Sprague needs at least 6 uniformly spaced samples"
+        );
+        let dot =
+            |c: &[f64; 6], v: &[f64]| c.iter().zip(v).map(|(a, b)| a * b).sum::<f64>() / 209.0;
         let k = &SPRAGUE_EXTENSION_COEFFICIENTS;
         let mut r = Vec::with_capacity(n + 4);
         r.push(dot(&k[0], &y[..6]));
@@ -351,7 +412,12 @@ impl Sprague {
         r.extend_from_slice(y);
         r.push(dot(&k[2], &y[n - 6..]));
         r.push(dot(&k[3], &y[n - 6..]));
-        Sprague { x0: x[0], h: (x[n - 1] - x[0]) / (n - 1) as f64, n, r }
+        Sprague {
+            x0: x[0],
+            h: (x[n - 1] - x[0]) / (n - 1) as f64,
+            n,
+            r,
+        }
     }
 
     /// The interpolated value at `t` (clamped to the data range).
@@ -377,7 +443,11 @@ mod tests {
     use super::*;
 
     fn spec(x: Vec<f64>, y: Vec<f64>) -> TabulatedSpectrum {
-        TabulatedSpectrum { name: "s".into(), wavelengths_nm: x, values: y }
+        TabulatedSpectrum {
+            name: "s".into(),
+            wavelengths_nm: x,
+            values: y,
+        }
     }
 
     #[test]
@@ -397,7 +467,13 @@ mod tests {
         assert_eq!(choose_method(&fine, &g), Method::BinIntegral);
         let coarse = spec((38..=78).map(|i| 10.0 * i as f64).collect(), vec![1.0; 41]);
         assert_eq!(choose_method(&coarse, &g), Method::Sprague);
-        let irregular = spec(vec![380.0, 395.0, 410.0, 430.0, 450.0, 470.0, 490.0, 510.0, 530.0, 550.0, 570.0, 590.0, 610.0, 630.0, 650.0, 670.0, 690.0, 710.0], vec![1.0; 18]);
+        let irregular = spec(
+            vec![
+                380.0, 395.0, 410.0, 430.0, 450.0, 470.0, 490.0, 510.0, 530.0, 550.0, 570.0, 590.0,
+                610.0, 630.0, 650.0, 670.0, 690.0, 710.0,
+            ],
+            vec![1.0; 18],
+        );
         assert_eq!(choose_method(&irregular, &g), Method::Linear);
     }
 
@@ -412,7 +488,12 @@ mod tests {
         let y: Vec<f64> = x.iter().map(|&t| p(t)).collect();
         let s = Sprague::new(&x, &y);
         for t in [425.0, 433.3, 512.5, 555.0] {
-            assert!((s.at(t) - p(t)).abs() < 1e-12, "{t}: {} vs {}", s.at(t), p(t));
+            assert!(
+                (s.at(t) - p(t)).abs() < 1e-12,
+                "{t}: {} vs {}",
+                s.at(t),
+                p(t)
+            );
         }
         for (xi, yi) in x.iter().zip(&y) {
             assert!((s.at(*xi) - yi).abs() < 1e-12);
@@ -423,15 +504,31 @@ mod tests {
     fn holes_and_coverage() {
         let g = Grid::default();
         let s = spec(vec![380.0, 500.0, 800.0], vec![1.0, 1.0, 1.0]);
-        assert!(matches!(to_grid(&s, &g, &ResampleOptions::default()), Err(ResampleError::Hole { .. })));
+        assert!(matches!(
+            to_grid(&s, &g, &ResampleOptions::default()),
+            Err(ResampleError::Hole { .. })
+        ));
         let s = spec((42..=68).map(|i| 10.0 * i as f64).collect(), vec![0.5; 27]);
         let (out, w) = to_grid(&s, &g, &ResampleOptions::default()).unwrap();
         assert_eq!(w.len(), 1);
-        assert!(w[0].message.contains("400-420 nm with 0.5"), "{}", w[0].message);
+        assert!(
+            w[0].message.contains("400-420 nm with 0.5"),
+            "{}",
+            w[0].message
+        );
         assert_eq!(out.values[0], 0.5);
-        let strict = ResampleOptions { strict: true, ..Default::default() };
-        assert!(matches!(to_grid(&s, &g, &strict), Err(ResampleError::NotCovered { .. })));
+        let strict = ResampleOptions {
+            strict: true,
+            ..Default::default()
+        };
+        assert!(matches!(
+            to_grid(&s, &g, &strict),
+            Err(ResampleError::NotCovered { .. })
+        ));
         let far = spec(vec![800.0, 900.0], vec![1.0, 1.0]);
-        assert!(matches!(to_grid(&far, &g, &Default::default()), Err(ResampleError::NoOverlap { .. })));
+        assert!(matches!(
+            to_grid(&far, &g, &Default::default()),
+            Err(ResampleError::NoOverlap { .. })
+        ));
     }
 }

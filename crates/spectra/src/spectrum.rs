@@ -40,8 +40,16 @@ pub struct SampledSpectrum {
 impl SampledSpectrum {
     /// A spectrum with the given values; `values.len()` must equal `grid.len()`.
     pub fn new(name: impl Into<String>, grid: Grid, values: Vec<f64>) -> Self {
-        assert_eq!(values.len(), grid.len(), "SampledSpectrum: one value per grid sample");
-        SampledSpectrum { name: name.into(), grid, values }
+        assert_eq!(
+            values.len(),
+            grid.len(),
+            "SampledSpectrum: one value per grid sample"
+        );
+        SampledSpectrum {
+            name: name.into(),
+            grid,
+            values,
+        }
     }
 
     /// A constant spectrum (an equal-energy light, or a grey reflectance).
@@ -56,7 +64,10 @@ impl SampledSpectrum {
 
     /// Largest value.
     pub fn max(&self) -> f64 {
-        self.values.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        self.values
+            .iter()
+            .cloned()
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 }
 
@@ -74,7 +85,11 @@ pub struct SpectrumSet {
 impl SpectrumSet {
     /// An empty set on `grid`.
     pub fn new(grid: Grid, kind: SpectrumKind) -> Self {
-        SpectrumSet { grid, kind, spectra: Vec::new() }
+        SpectrumSet {
+            grid,
+            kind,
+            spectra: Vec::new(),
+        }
     }
 
     /// Number of spectra.

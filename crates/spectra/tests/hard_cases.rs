@@ -5,8 +5,8 @@
 //! - arbitrary bytes, and valid files with random damage, never make a reader panic.
 
 use proptest::prelude::*;
-use sharp_spectra::ingest::{read_bytes, read_path, Format, IngestOptions, Scale};
-use sharp_spectra::resample::{to_grid, ResampleOptions};
+use sharp_spectra::ingest::{Format, IngestOptions, Scale, read_bytes, read_path};
+use sharp_spectra::resample::{ResampleOptions, to_grid};
 use sharp_spectra::{Grid, SpectrumKind, TabulatedSpectrum};
 use std::path::{Path, PathBuf};
 
@@ -38,20 +38,36 @@ fn integral(t: &TabulatedSpectrum, a: f64, b: f64) -> f64 {
 
 #[test]
 fn line_spectra_at_a_tenth_of_a_nanometre_keep_their_energy_on_every_grid() {
-    for file in ["hg_lines_0.1nm.csv", "laser_532nm_0.1nm.csv", "laser_532.5nm_0.1nm.csv"] {
+    for file in [
+        "hg_lines_0.1nm.csv",
+        "laser_532nm_0.1nm.csv",
+        "laser_532.5nm_0.1nm.csv",
+    ] {
         let path = repo().join("tests/data/ingest/good").join(file);
         let got = read_path(&path, &illuminant_opts()).unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(got.warnings.is_empty(), "{file}: {:?}", got.warnings);
         let src = &got.spectra[0];
-        for grid in ["400:700:5", "380:780:1", "400:700:10", "420:680:20", "380:780:2.5"] {
+        for grid in [
+            "400:700:5",
+            "380:780:1",
+            "400:700:10",
+            "420:680:20",
+            "380:780:2.5",
+        ] {
             let grid: Grid = grid.parse().unwrap();
             let (out, _) = to_grid(src, &grid, &ResampleOptions::default()).unwrap();
-            assert!(out.values.iter().all(|v| v.is_finite() && *v >= 0.0), "{file} on {grid}");
+            assert!(
+                out.values.iter().all(|v| v.is_finite() && *v >= 0.0),
+                "{file} on {grid}"
+            );
             // The grid's bins cover [start - step/2, end + step/2].
             let h = grid.step_nm();
             let want = integral(src, grid.start_nm() - h / 2.0, grid.end_nm() + h / 2.0);
             let got = out.integral();
-            assert!((got - want).abs() <= 1e-9 * want.max(1e-12), "{file} on {grid}: energy {got} vs exact {want}");
+            assert!(
+                (got - want).abs() <= 1e-9 * want.max(1e-12),
+                "{file} on {grid}: energy {got} vs exact {want}"
+            );
         }
     }
 }
@@ -63,9 +79,17 @@ fn a_one_nanometre_spike_is_one_bin_on_a_five_nanometre_grid() {
         text += &format!("{w},{}\n", if w == 589 { 1000.0 } else { 0.0 });
     }
     let got = read_bytes(text.as_bytes(), Path::new("spike.csv"), &illuminant_opts()).unwrap();
-    let (out, _) = to_grid(&got.spectra[0], &Grid::default(), &ResampleOptions::default()).unwrap();
+    let (out, _) = to_grid(
+        &got.spectra[0],
+        &Grid::default(),
+        &ResampleOptions::default(),
+    )
+    .unwrap();
     // The triangle 588..590 nm (area 1000) lies inside the 590 nm bin [587.5, 592.5].
-    let lit: Vec<(f64, f64)> = (0..out.values.len()).filter(|&i| out.values[i] > 0.0).map(|i| (Grid::default().wavelength(i), out.values[i])).collect();
+    let lit: Vec<(f64, f64)> = (0..out.values.len())
+        .filter(|&i| out.values[i] > 0.0)
+        .map(|i| (Grid::default().wavelength(i), out.values[i]))
+        .collect();
     assert_eq!(lit.len(), 1, "{lit:?}");
     assert_eq!(lit[0].0, 590.0);
     assert!((lit[0].1 - 200.0).abs() < 1e-9, "bin mean {}", lit[0].1);
@@ -84,13 +108,21 @@ fn wide_csv(name: &str, values: &[(f64, f64)]) -> String {
 }
 
 fn flat(from: u32, to: u32, step: u32, v: f64) -> Vec<(f64, f64)> {
-    (from..=to).step_by(step as usize).map(|w| (w as f64, v)).collect()
+    (from..=to)
+        .step_by(step as usize)
+        .map(|w| (w as f64, v))
+        .collect()
 }
 
 #[test]
 fn near_black_values_are_kept_exactly() {
     let text = wide_csv("near black", &flat(380, 780, 5, 0.0004));
-    let got = read_bytes(text.as_bytes(), Path::new("black.csv"), &IngestOptions::default()).unwrap();
+    let got = read_bytes(
+        text.as_bytes(),
+        Path::new("black.csv"),
+        &IngestOptions::default(),
+    )
+    .unwrap();
     assert!(got.warnings.is_empty(), "{:?}", got.warnings);
     assert!(got.spectra[0].values.iter().all(|&v| v == 0.0004));
 }
@@ -102,7 +134,12 @@ fn reflectance_above_one_is_accepted() {
         p.1 = 1.3;
     }
     let text = wide_csv("fluorescent orange", &v);
-    let got = read_bytes(text.as_bytes(), Path::new("fl.csv"), &IngestOptions::default()).unwrap();
+    let got = read_bytes(
+        text.as_bytes(),
+        Path::new("fl.csv"),
+        &IngestOptions::default(),
+    )
+    .unwrap();
     let max = got.spectra[0].values.iter().cloned().fold(0.0, f64::max);
     assert_eq!(max, 1.3, "values above 1 must be kept, not clamped");
 }
@@ -113,8 +150,17 @@ fn reflectance_above_one_warns() {
     let mut v = flat(380, 780, 5, 0.3);
     v[40].1 = 1.3;
     let text = wide_csv("fluorescent orange", &v);
-    let got = read_bytes(text.as_bytes(), Path::new("fl.csv"), &IngestOptions::default()).unwrap();
-    assert!(got.warnings.iter().any(|w| w.message.contains("1.3")), "{:?}", got.warnings);
+    let got = read_bytes(
+        text.as_bytes(),
+        Path::new("fl.csv"),
+        &IngestOptions::default(),
+    )
+    .unwrap();
+    assert!(
+        got.warnings.iter().any(|w| w.message.contains("1.3")),
+        "{:?}",
+        got.warnings
+    );
 }
 
 #[test]
@@ -124,8 +170,15 @@ fn huge_values_are_an_error_or_finite_never_a_panic_or_inf() {
         let opts = illuminant_opts();
         match read_bytes(text.as_bytes(), Path::new("huge.csv"), &opts) {
             Err(e) => println!("{v}: read error {e}"),
-            Ok(got) => match to_grid(&got.spectra[0], &Grid::default(), &ResampleOptions::default()) {
-                Ok((out, _)) => assert!(out.values.iter().all(|x| x.is_finite()), "{v}: non-finite resampled value"),
+            Ok(got) => match to_grid(
+                &got.spectra[0],
+                &Grid::default(),
+                &ResampleOptions::default(),
+            ) {
+                Ok((out, _)) => assert!(
+                    out.values.iter().all(|x| x.is_finite()),
+                    "{v}: non-finite resampled value"
+                ),
                 Err(e) => {
                     let msg = e.to_string();
                     assert!(msg.contains("huge"), "{msg}");
@@ -138,11 +191,27 @@ fn huge_values_are_an_error_or_finite_never_a_panic_or_inf() {
 
 #[test]
 fn a_hole_wider_than_twenty_nanometres_is_a_clear_error() {
-    let v: Vec<(f64, f64)> = flat(380, 500, 5, 0.5).into_iter().chain(flat(525, 780, 5, 0.5)).collect();
-    let got = read_bytes(wide_csv("holey", &v).as_bytes(), Path::new("h.csv"), &IngestOptions::default()).unwrap();
-    let e = to_grid(&got.spectra[0], &Grid::default(), &ResampleOptions::default()).unwrap_err();
+    let v: Vec<(f64, f64)> = flat(380, 500, 5, 0.5)
+        .into_iter()
+        .chain(flat(525, 780, 5, 0.5))
+        .collect();
+    let got = read_bytes(
+        wide_csv("holey", &v).as_bytes(),
+        Path::new("h.csv"),
+        &IngestOptions::default(),
+    )
+    .unwrap();
+    let e = to_grid(
+        &got.spectra[0],
+        &Grid::default(),
+        &ResampleOptions::default(),
+    )
+    .unwrap_err();
     let msg = e.to_string();
-    assert!(msg.contains("holey") && msg.contains("500") && msg.contains("525"), "{msg}");
+    assert!(
+        msg.contains("holey") && msg.contains("500") && msg.contains("525"),
+        "{msg}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------
@@ -173,7 +242,11 @@ fn spectra_strategy() -> impl Strategy<Value = (Vec<f64>, Vec<(String, Vec<f64>)
         let n = w.len();
         let spectrum = (name_strategy(), prop::collection::vec(0.0f64..=1.0, n));
         (Just(w), prop::collection::vec(spectrum, 1..5)).prop_map(|(w, specs)| {
-            let specs = specs.into_iter().enumerate().map(|(i, (name, v))| (format!("{name} #{i}"), v)).collect();
+            let specs = specs
+                .into_iter()
+                .enumerate()
+                .map(|(i, (name, v))| (format!("{name} #{i}"), v))
+                .collect();
             (w, specs)
         })
     })
@@ -184,7 +257,12 @@ fn csv_quote(s: &str) -> String {
 }
 
 fn read_as(text: &str, file: &str, kind: SpectrumKind) -> Vec<TabulatedSpectrum> {
-    let opts = IngestOptions { kind, scale: Scale::Fraction, strict: false, format: None };
+    let opts = IngestOptions {
+        kind,
+        scale: Scale::Fraction,
+        strict: false,
+        format: None,
+    };
     match read_bytes(text.as_bytes(), Path::new(file), &opts) {
         Ok(got) => got.spectra,
         Err(e) => panic!("{file} did not read back: {e}\n---\n{text}"),
@@ -285,8 +363,18 @@ proptest! {
 fn all_option_sets() -> Vec<IngestOptions> {
     let mut v = Vec::new();
     for kind in [SpectrumKind::Reflectance, SpectrumKind::Illuminant] {
-        for format in [None, Some(Format::Csv), Some(Format::Json), Some(Format::Cgats)] {
-            v.push(IngestOptions { kind, scale: Scale::Auto, strict: false, format });
+        for format in [
+            None,
+            Some(Format::Csv),
+            Some(Format::Json),
+            Some(Format::Cgats),
+        ] {
+            v.push(IngestOptions {
+                kind,
+                scale: Scale::Auto,
+                strict: false,
+                format,
+            });
         }
     }
     v
@@ -303,17 +391,26 @@ fn never_panics(bytes: &[u8]) {
                 }
             }
         } else if let Err(e) = read_bytes(bytes, Path::new("fuzz.txt"), &opts) {
-            assert!(e.errors().count() >= 1, "an IngestError without an error diagnostic");
+            assert!(
+                e.errors().count() >= 1,
+                "an IngestError without an error diagnostic"
+            );
         }
     }
 }
 
 /// The valid fixtures, to damage.
 fn fixtures() -> Vec<Vec<u8>> {
-    ["good/spectra.json", "good/i1pro_colorchecker.txt", "good/argyll_percent.ti3", "good/long_semicolon_bom_crlf.csv", "good/irregular_grid.json"]
-        .iter()
-        .map(|f| std::fs::read(repo().join("tests/data/ingest").join(f)).unwrap())
-        .collect()
+    [
+        "good/spectra.json",
+        "good/i1pro_colorchecker.txt",
+        "good/argyll_percent.ti3",
+        "good/long_semicolon_bom_crlf.csv",
+        "good/irregular_grid.json",
+    ]
+    .iter()
+    .map(|f| std::fs::read(repo().join("tests/data/ingest").join(f)).unwrap())
+    .collect()
 }
 
 proptest! {
@@ -345,6 +442,11 @@ proptest! {
 #[test]
 fn deeply_nested_json_is_an_error_not_a_stack_overflow() {
     let deep = "[".repeat(100_000);
-    let e = read_bytes(deep.as_bytes(), Path::new("deep.json"), &IngestOptions::default()).unwrap_err();
+    let e = read_bytes(
+        deep.as_bytes(),
+        Path::new("deep.json"),
+        &IngestOptions::default(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("deep.json"), "{e}");
 }

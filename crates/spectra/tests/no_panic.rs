@@ -3,17 +3,27 @@
 //! every parser and through resampling.
 
 use proptest::prelude::*;
-use sharp_spectra::ingest::{read_bytes, Format, IngestOptions, Scale};
-use sharp_spectra::resample::{to_grid, ResampleOptions};
+use sharp_spectra::ingest::{Format, IngestOptions, Scale, read_bytes};
+use sharp_spectra::resample::{ResampleOptions, to_grid};
 use sharp_spectra::{Grid, SpectrumKind};
 use std::path::Path;
 
 fn all_options() -> Vec<IngestOptions> {
     let mut v = Vec::new();
-    for format in [Some(Format::Csv), Some(Format::Json), Some(Format::Cgats), None] {
+    for format in [
+        Some(Format::Csv),
+        Some(Format::Json),
+        Some(Format::Cgats),
+        None,
+    ] {
         for kind in [SpectrumKind::Reflectance, SpectrumKind::Illuminant] {
             for (scale, strict) in [(Scale::Auto, false), (Scale::Percent, true)] {
-                v.push(IngestOptions { kind, scale, strict, format });
+                v.push(IngestOptions {
+                    kind,
+                    scale,
+                    strict,
+                    format,
+                });
             }
         }
     }
@@ -22,13 +32,20 @@ fn all_options() -> Vec<IngestOptions> {
 
 /// Reads `bytes` every way, and resamples whatever reads, on a few grids.
 fn exercise(bytes: &[u8]) {
-    let grids = [Grid::default(), "380:780:1".parse().unwrap(), "300:1000:20".parse().unwrap()];
+    let grids = [
+        Grid::default(),
+        "380:780:1".parse().unwrap(),
+        "300:1000:20".parse().unwrap(),
+    ];
     for opts in all_options() {
         if let Ok(got) = read_bytes(bytes, Path::new("fuzz.txt"), &opts) {
             for s in &got.spectra {
                 for g in &grids {
                     if let Ok((out, _)) = to_grid(s, g, &ResampleOptions::default()) {
-                        assert!(out.values.iter().all(|v| v.is_finite()), "non-finite output");
+                        assert!(
+                            out.values.iter().all(|v| v.is_finite()),
+                            "non-finite output"
+                        );
                     }
                 }
             }
@@ -41,18 +58,69 @@ fn text_from(alphabet: &'static [&'static str]) -> impl Strategy<Value = String>
 }
 
 const CSV_PIECES: &[&str] = &[
-    ",", ";", "\t", " ", "\n", "\r\n", "\"", "\"\"", "#", "nm", "a", "b c", "400", "405", "410", "0.5", "-0.001",
-    "-5", "1e400", "NaN", "inf", "0,5", "1200", "250", "\u{feff}", "é", "400nm", "R",
+    ",", ";", "\t", " ", "\n", "\r\n", "\"", "\"\"", "#", "nm", "a", "b c", "400", "405", "410",
+    "0.5", "-0.001", "-5", "1e400", "NaN", "inf", "0,5", "1200", "250", "\u{feff}", "é", "400nm",
+    "R",
 ];
 const JSON_PIECES: &[&str] = &[
-    "{", "}", "[", "]", ":", ",", " ", "\n", "\"", "\\", "\\u", "d83d", "\"name\"", "\"spectra\"", "\"kind\"",
-    "\"wavelengths_nm\"", "\"values\"", "\"illuminant\"", "\"a\"", "400", "500", "0.5", "-1", "1e999", "NaN",
-    "-Infinity", "true", "null", "01", "1.",
+    "{",
+    "}",
+    "[",
+    "]",
+    ":",
+    ",",
+    " ",
+    "\n",
+    "\"",
+    "\\",
+    "\\u",
+    "d83d",
+    "\"name\"",
+    "\"spectra\"",
+    "\"kind\"",
+    "\"wavelengths_nm\"",
+    "\"values\"",
+    "\"illuminant\"",
+    "\"a\"",
+    "400",
+    "500",
+    "0.5",
+    "-1",
+    "1e999",
+    "NaN",
+    "-Infinity",
+    "true",
+    "null",
+    "01",
+    "1.",
 ];
 const CGATS_PIECES: &[&str] = &[
-    "CGATS.17\n", "BEGIN_DATA_FORMAT", "END_DATA_FORMAT", "BEGIN_DATA", "END_DATA", "NUMBER_OF_FIELDS",
-    "NUMBER_OF_SETS", "SPECTRAL_NORM", "SAMPLE_ID", "SAMPLE_NAME", "SPECTRAL_NM400", "nm410", "SPECTRAL_420",
-    " ", "\t", "\n", "\"", "#", "1", "2", "3", "0.5", "x", "-0.3", "100", "0",
+    "CGATS.17\n",
+    "BEGIN_DATA_FORMAT",
+    "END_DATA_FORMAT",
+    "BEGIN_DATA",
+    "END_DATA",
+    "NUMBER_OF_FIELDS",
+    "NUMBER_OF_SETS",
+    "SPECTRAL_NORM",
+    "SAMPLE_ID",
+    "SAMPLE_NAME",
+    "SPECTRAL_NM400",
+    "nm410",
+    "SPECTRAL_420",
+    " ",
+    "\t",
+    "\n",
+    "\"",
+    "#",
+    "1",
+    "2",
+    "3",
+    "0.5",
+    "x",
+    "-0.3",
+    "100",
+    "0",
 ];
 
 proptest! {

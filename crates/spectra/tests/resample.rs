@@ -3,21 +3,32 @@
 
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
-use sharp_spectra::resample::{choose_method, integrate_piecewise_linear, to_grid, Method, ResampleOptions, Sprague};
+use sharp_spectra::resample::{
+    Method, ResampleOptions, Sprague, choose_method, integrate_piecewise_linear, to_grid,
+};
 use sharp_spectra::{Grid, TabulatedSpectrum};
 
 fn spectrum(x: Vec<f64>, y: Vec<f64>) -> TabulatedSpectrum {
-    TabulatedSpectrum { name: "p".into(), wavelengths_nm: x, values: y }
+    TabulatedSpectrum {
+        name: "p".into(),
+        wavelengths_nm: x,
+        values: y,
+    }
 }
 
 /// A random source grid from 300-395 nm to 705-1000 nm with steps in `(0.01, max_step]`, and
 /// random values (some spikes), plus a target grid inside 400-700 nm.
 fn source_and_grid() -> impl Strategy<Value = (TabulatedSpectrum, Grid)> {
-    let grid = (0usize..20, prop::sample::select(vec![1.0, 2.0, 2.5, 4.0, 5.0, 10.0]), 2usize..60).prop_map(|(s, h, n)| {
-        let start = 400.0 + s as f64 * 5.0;
-        let n = n.min(((700.0 - start) / h) as usize + 1).max(2);
-        Grid::new(start, start + h * (n - 1) as f64, h).unwrap()
-    });
+    let grid = (
+        0usize..20,
+        prop::sample::select(vec![1.0, 2.0, 2.5, 4.0, 5.0, 10.0]),
+        2usize..60,
+    )
+        .prop_map(|(s, h, n)| {
+            let start = 400.0 + s as f64 * 5.0;
+            let n = n.min(((700.0 - start) / h) as usize + 1).max(2);
+            Grid::new(start, start + h * (n - 1) as f64, h).unwrap()
+        });
     (grid, 300.0f64..395.0, any::<u64>()).prop_map(|(g, first, seed)| {
         // A small deterministic generator so that one seed fixes the whole grid.
         let mut state = seed | 1;
@@ -33,7 +44,11 @@ fn source_and_grid() -> impl Strategy<Value = (TabulatedSpectrum, Grid)> {
         while *x.last().unwrap() < 705.0 {
             let step = 0.01 + next() * (h - 0.01);
             x.push(x.last().unwrap() + step);
-            y.push(if next() < 0.05 { 100.0 * next() } else { next() });
+            y.push(if next() < 0.05 {
+                100.0 * next()
+            } else {
+                next()
+            });
         }
         (spectrum(x, y), g)
     })
@@ -66,7 +81,12 @@ fn energy_error_is_at_rounding_level() {
         let (s, g) = source_and_grid().new_tree(&mut runner).unwrap().current();
         let (out, _) = to_grid(&s, &g, &ResampleOptions::default()).unwrap();
         let h = g.step_nm();
-        let source = integrate_piecewise_linear(&s.wavelengths_nm, &s.values, g.start_nm() - h / 2.0, g.end_nm() + h / 2.0);
+        let source = integrate_piecewise_linear(
+            &s.wavelengths_nm,
+            &s.values,
+            g.start_nm() - h / 2.0,
+            g.end_nm() + h / 2.0,
+        );
         let ours = h * out.values.iter().sum::<f64>();
         worst = worst.max((ours - source).abs() / source.abs());
     }
@@ -79,7 +99,10 @@ fn energy_error_is_at_rounding_level() {
 #[test]
 fn sprague_matches_colour_science() {
     let x: Vec<f64> = (0..16).map(|i| 400.0 + 20.0 * i as f64).collect();
-    let y = vec![0.05, 0.08, 0.15, 0.32, 0.55, 0.61, 0.58, 0.42, 0.30, 0.35, 0.52, 0.70, 0.74, 0.71, 0.66, 0.60];
+    let y = vec![
+        0.05, 0.08, 0.15, 0.32, 0.55, 0.61, 0.58, 0.42, 0.30, 0.35, 0.52, 0.70, 0.74, 0.71, 0.66,
+        0.60,
+    ];
     let colour = [
         (400.0, 0.04999999999999997),
         (405.0, 0.05615150269138756),
@@ -92,7 +115,11 @@ fn sprague_matches_colour_science() {
     ];
     let sp = Sprague::new(&x, &y);
     for (t, want) in colour {
-        assert!((sp.at(t) - want).abs() < 1e-13, "{t}: {} vs {want}", sp.at(t));
+        assert!(
+            (sp.at(t) - want).abs() < 1e-13,
+            "{t}: {} vs {want}",
+            sp.at(t)
+        );
     }
     // And through to_grid (20 nm source, 5 nm grid: Sprague is chosen).
     let s = spectrum(x, y);
@@ -105,13 +132,17 @@ fn sprague_matches_colour_science() {
 }
 
 fn fixture(name: &str) -> String {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/ingest/good").join(name);
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data/ingest/good")
+        .join(name);
     std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
 fn read_one(name: &str) -> TabulatedSpectrum {
-    let opts = sharp_spectra::ingest::IngestOptions::for_kind(sharp_spectra::SpectrumKind::Illuminant);
-    let got = sharp_spectra::ingest::read_bytes(fixture(name).as_bytes(), name.as_ref(), &opts).unwrap();
+    let opts =
+        sharp_spectra::ingest::IngestOptions::for_kind(sharp_spectra::SpectrumKind::Illuminant);
+    let got =
+        sharp_spectra::ingest::read_bytes(fixture(name).as_bytes(), name.as_ref(), &opts).unwrap();
     got.spectra.into_iter().next().unwrap()
 }
 
@@ -124,14 +155,27 @@ fn line_spectra_match_their_exact_bin_means() {
         let (out, w) = to_grid(&s, &Grid::default(), &ResampleOptions::default()).unwrap();
         assert!(w.is_empty());
         let expected = fixture(&format!("{stem}.expected_400_700_5.csv"));
-        let want: Vec<f64> = expected.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+        let want: Vec<f64> = expected
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+            .collect();
         assert_eq!(want.len(), 61);
-        let worst = out.values.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let worst = out
+            .values
+            .iter()
+            .zip(&want)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         println!("{stem}: worst bin difference {worst:e}");
         assert!(worst < 1e-9, "{stem}: {worst}");
     }
     // Energies over 400-700 nm (line_energies.csv): Hg 1.3039720988, lasers 0.1.
-    for (stem, energy) in [("hg_lines_0.1nm", 1.3039720988), ("laser_532nm_0.1nm", 0.1), ("laser_532.5nm_0.1nm", 0.1)] {
+    for (stem, energy) in [
+        ("hg_lines_0.1nm", 1.3039720988),
+        ("laser_532nm_0.1nm", 0.1),
+        ("laser_532.5nm_0.1nm", 0.1),
+    ] {
         let s = read_one(&format!("{stem}.csv"));
         let (out, _) = to_grid(&s, &Grid::default(), &ResampleOptions::default()).unwrap();
         let ours = 5.0 * out.values.iter().sum::<f64>();

@@ -5,11 +5,13 @@
 //! whose colour under the RGB space's white illuminant is the RGB colour. The coefficients come
 //! from a table this crate builds itself ([`CoefficientTable::build`], Gauss-Newton per entry)
 //! and that is committed under `spectra/jakob_hanika/` ([`bundled_table`]); lookups
-//! interpolate it trilinearly.
+//! interpolate it trilinearly and [`Upsampler`] polishes the interpolated coefficients with a
+//! few Gauss-Newton steps (interpolation alone is off by up to 1 ΔE00 at saturated colours).
 //!
 //! ```
-//! let table = sharp_upsample::bundled_table("srgb-linear").unwrap();
-//! let spectrum = table.fetch([0.5, 0.2, 0.1]);
+//! let up = sharp_upsample::Upsampler::bundled("srgb-linear").unwrap();
+//! let (spectrum, residual) = up.reflectance([0.5, 0.2, 0.1]);
+//! assert!(residual < 1e-3);
 //! let r = spectrum.reflectance(620.0);
 //! assert!(r > 0.0 && r < 1.0);
 //! ```
@@ -18,11 +20,13 @@ mod colorimetry;
 mod gauss_newton;
 mod sigmoid;
 mod table;
+mod upsampler;
 
 pub use colorimetry::SpaceColorimetry;
 pub use gauss_newton::fit_rgb;
 pub use sigmoid::{sigmoid, SigmoidPolynomial, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
 pub use table::{z_scale, BuildReport, CoefficientTable};
+pub use upsampler::Upsampler;
 
 /// Resolution of the committed tables.
 pub const BUNDLED_RESOLUTION: usize = 32;

@@ -10,23 +10,25 @@ use nalgebra::DMatrix;
 pub fn direct_objective(data: &FitData) -> Objective {
     let q = data.q;
     let qt = q.transpose(); // `*` is a GEMM, nalgebra's tr_mul a dot loop
+    let (target_map, metric) = data.target_map();
+    let tt = target_map.transpose();
     let b = &qt * data.materials;
     let mut one = Vec::new();
     let mut two = Vec::new();
     for e in data.lights.column_iter() {
         let light = &qt * e;
-        let targets = &qt * scale_rows(data.materials, e.as_slice());
+        let targets = &tt * scale_rows(data.materials, e.as_slice());
         one.push(OneBounceBlock { light: light.clone(), materials: b.clone(), targets });
         if let Some((left, right)) = &data.pairs {
             let products = scale_rows(&left.component_mul(right), e.as_slice());
             two.push(TwoBounceBlock {
                 light,
                 inputs: PairInputs::Explicit { left: &qt * left, right: &qt * right },
-                targets: &qt * &products,
+                targets: &tt * &products,
             });
         }
     }
-    Objective::new(q.ncols(), one, two, data.two_bounce_weight, data.max_cond)
+    Objective::new(q.ncols(), one, two, data.two_bounce_weight, data.max_cond, metric)
 }
 
 /// `diag(e) x` for spectra stored as columns.

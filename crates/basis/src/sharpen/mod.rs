@@ -34,6 +34,36 @@ pub struct FitData<'a> {
     pub two_bounce_weight: f64,
     /// cond(T) above which the conditioning penalty acts.
     pub max_cond: f64,
+    /// Per-sample weights w of the spectral error `||diag(w)^(1/2) (Q~ (e~ o s~) - E o S)||^2`
+    /// (`None`: all 1, plain least squares). With G = Q^T diag(w) Q = H^T H the residual in
+    /// coefficients is `H (T (u o v) - c_w)`, `c_w = G^-1 Q^T diag(w) (E o S)`, still linear
+    /// in S, so the reduction is unchanged.
+    pub spectral_weight: Option<Vec<f64>>,
+}
+
+impl FitData<'_> {
+    /// The matrix whose transpose maps a product signal to its target coefficients
+    /// (`Q`, or `diag(w) Q G^-1` with a spectral weight), and the metric H.
+    pub fn target_map(&self) -> (nalgebra::DMatrix<f64>, Option<nalgebra::DMatrix<f64>>) {
+        match &self.spectral_weight {
+            None => (self.q.clone(), None),
+            Some(w) => {
+                let mut wq = self.q.clone();
+                for (r, mut row) in wq.row_iter_mut().enumerate() {
+                    row *= w[r];
+                }
+                let g = self.q.transpose() * &wq;
+                match g.clone().cholesky() {
+                    Some(ch) => {
+                        let h = ch.l().transpose();
+                        let ginv = ch.inverse();
+                        (wq * ginv, Some(h))
+                    }
+                    None => (self.q.clone(), None),
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]

@@ -88,6 +88,9 @@ pub struct Objective {
     pub max_cond: f64,
     /// Penalty strength rho.
     pub cond_penalty: f64,
+    /// Metric factor H (m x m): residuals are measured as `H r`. `None` = identity (plain
+    /// spectral least squares); see [`crate::sharpen::FitData::spectral_weight`].
+    pub metric: Option<DMatrix<f64>>,
 }
 
 /// The parts of the objective at one T.
@@ -113,9 +116,14 @@ impl Objective {
         two: Vec<TwoBounceBlock>,
         two_bounce_weight: f64,
         max_cond: f64,
+        metric: Option<DMatrix<f64>>,
     ) -> Objective {
-        let e1: f64 = one.iter().map(|b| b.targets.norm_squared()).sum();
-        let e2: f64 = two.iter().map(|b| b.targets.norm_squared()).sum();
+        let energy = |x: &DMatrix<f64>| match &metric {
+            Some(h) => (h * x).norm_squared(),
+            None => x.norm_squared(),
+        };
+        let e1: f64 = one.iter().map(|b| energy(&b.targets)).sum();
+        let e2: f64 = two.iter().map(|b| energy(&b.targets)).sum();
         Objective {
             m,
             one,
@@ -125,6 +133,23 @@ impl Objective {
             two_bounce_weight,
             max_cond,
             cond_penalty: DEFAULT_COND_PENALTY,
+            metric,
+        }
+    }
+
+    /// `(H^T H r, ||H r||^2)`: with a metric the gradient formulas hold with `r` replaced
+    /// by `H^T H r` (since `d ||H r||^2 = 2 (H^T H r) . dr`).
+    fn measured(&self, r: DMatrix<f64>) -> (DMatrix<f64>, f64) {
+        match &self.metric {
+            None => {
+                let e = r.norm_squared();
+                (r, e)
+            }
+            Some(h) => {
+                let hr = h * &r;
+                let e = hr.norm_squared();
+                (h.transpose() * hr, e)
+            }
         }
     }
 
@@ -151,8 +176,8 @@ impl Objective {
             let u = &p * &block.light;
             let v = &p * &block.materials;
             let w = scale_rows(&v, &u);
-            let r = t * &w - &block.targets;
-            one_energy += r.norm_squared();
+            let (r, e) = self.measured(t * &w - &block.targets);
+            one_energy += e;
             if want_gradient {
                 let z = t.tr_mul(&r);
                 let s = row_sums(&z.component_mul(&v));
@@ -170,8 +195,8 @@ impl Objective {
                     let vr = &p * right;
                     let h = vl.component_mul(&vr);
                     let w = scale_rows(&h, &u);
-                    let r = t * &w - &block.targets;
-                    two_energy += r.norm_squared();
+                    let (r, e) = self.measured(t * &w - &block.targets);
+                    two_energy += e;
                     if want_gradient {
                         let z = t.tr_mul(&r);
                         let s = row_sums(&z.component_mul(&h));
@@ -192,8 +217,8 @@ impl Objective {
                         }
                     }
                     let w = scale_rows(&h, &u);
-                    let r = t * &w - &block.targets;
-                    two_energy += r.norm_squared();
+                    let (r, e) = self.measured(t * &w - &block.targets);
+                    two_energy += e;
                     if want_gradient {
                         let z = t.tr_mul(&r);
                         let s = row_sums(&z.component_mul(&h));
@@ -294,6 +319,7 @@ impl Objective {
                         }
                     }
                 }
+                self.apply_metric(&mut res, jac.as_mut(), row);
                 row += m;
             }
         }
@@ -355,7 +381,8 @@ impl Objective {
                                 }
                             }
                         }
-                        row += m;
+                        self.apply_metric(&mut res, jac.as_mut(), row);
+                row += m;
                     }
                 }
                 PairInputs::Explicit { left, right } => {
@@ -385,7 +412,8 @@ impl Objective {
                                 }
                             }
                         }
-                        row += m;
+                        self.apply_metric(&mut res, jac.as_mut(), row);
+                row += m;
                     }
                 }
             }
@@ -414,6 +442,20 @@ impl Objective {
             return None;
         }
         Some((res, jac))
+    }
+}
+
+impl Objective {
+    /// Replace rows `row..row + m` of the residuals (and Jacobian) by H times themselves.
+    fn apply_metric(&self, res: &mut DVector<f64>, jac: Option<&mut DMatrix<f64>>, row: usize) {
+        let Some(h) = &self.metric else { return };
+        let m = self.m;
+        let r = h * res.rows(row, m);
+        res.rows_mut(row, m).copy_from(&r);
+        if let Some(j) = jac {
+            let block = h * j.rows(row, m);
+            j.rows_mut(row, m).copy_from(&block);
+        }
     }
 }
 

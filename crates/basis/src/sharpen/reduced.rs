@@ -26,6 +26,8 @@ use nalgebra::DMatrix;
 pub fn reduced_objective(data: &FitData) -> Objective {
     let q = data.q;
     let qt = q.transpose(); // `*` is a GEMM, nalgebra's tr_mul a dot loop
+    let (target_map, metric) = data.target_map();
+    let tt = target_map.transpose();
     let m = q.ncols();
     let b = &qt * data.materials;
     let pair_coeffs = data.pairs.as_ref().map(|(l, r)| (&qt * l, &qt * r, l.component_mul(r)));
@@ -33,7 +35,7 @@ pub fn reduced_objective(data: &FitData) -> Objective {
     let mut two = Vec::new();
     for e in data.lights.column_iter() {
         let light = &qt * e;
-        let c = &qt * scale_rows(data.materials, e.as_slice());
+        let c = &tt * scale_rows(data.materials, e.as_slice());
         let x = stack(&b, &c);
         let l = compress_columns(&x);
         one.push(OneBounceBlock {
@@ -42,7 +44,7 @@ pub fn reduced_objective(data: &FitData) -> Objective {
             targets: l.rows(m, m).into_owned(),
         });
         if let Some((bl, br, products)) = &pair_coeffs {
-            let c2 = &qt * scale_rows(products, e.as_slice());
+            let c2 = &tt * scale_rows(products, e.as_slice());
             let packed = pack_pairs(bl, br);
             let l = compress_columns(&stack(&packed, &c2));
             let np = packed.nrows();
@@ -54,7 +56,7 @@ pub fn reduced_objective(data: &FitData) -> Objective {
             });
         }
     }
-    Objective::new(m, one, two, data.two_bounce_weight, data.max_cond)
+    Objective::new(m, one, two, data.two_bounce_weight, data.max_cond, metric)
 }
 
 fn stack(top: &DMatrix<f64>, bottom: &DMatrix<f64>) -> DMatrix<f64> {

@@ -33,7 +33,7 @@ fn setup(m: usize, nmat: usize, light_cols: &[usize], pairs: Option<SecondBounce
 }
 
 fn data<'a>(s: &'a Setup, max_cond: f64) -> FitData<'a> {
-    FitData { q: &s.q, lights: &s.e, materials: &s.s, pairs: s.pairs.clone(), two_bounce_weight: 0.5, max_cond }
+    FitData { q: &s.q, lights: &s.e, materials: &s.s, pairs: s.pairs.clone(), two_bounce_weight: 0.5, max_cond, spectral_weight: None }
 }
 
 fn box_start(obj: &Objective, q: &DMatrix<f64>) -> DMatrix<f64> {

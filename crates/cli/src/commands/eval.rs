@@ -104,7 +104,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         two_bounce_pairs: args.pairs.unwrap_or(DEFAULT_TWO_BOUNCE_PAIRS),
         pair_seed: args.seed.unwrap_or(DEFAULT_PAIR_SEED),
         explicit_pairs,
-        baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::Full],
+        baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::PcaLightMatrix, Baseline::Full],
     };
     let spin = Spinner::new("evaluating");
     let per_light = evaluate(&basis, &lights, &materials, &observer, &opts)?;
@@ -150,10 +150,18 @@ fn print_diagnostics(diags: &[sharp_spectra::Diagnostic]) {
     }
 }
 
+/// Prints every diagnostic of a failed load (each names its file, line and column) and
+/// returns the one-line error the command exits with.
+fn load_failed(e: sharp_spectra::load::LoadError, what: &str) -> anyhow::Error {
+    print_diagnostics(&e.diagnostics);
+    let errors = e.diagnostics.iter().filter(|d| d.is_error()).count();
+    anyhow::anyhow!("could not load the {what}: {errors} error(s) above")
+}
+
 /// Loads light specs (library illuminant names or files) on `grid`, printing warnings.
 pub(crate) fn load_lights(specs: &[String], grid: &Grid) -> Result<SpectrumSet> {
     let (set, diags) = sharp_spectra::load::resolve_lights(specs, grid, &Default::default())
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+        .map_err(|e| load_failed(e, "lights"))?;
     print_diagnostics(&diags);
     Ok(set)
 }
@@ -161,7 +169,7 @@ pub(crate) fn load_lights(specs: &[String], grid: &Grid) -> Result<SpectrumSet> 
 /// Loads material specs (library reflectance sets or files) on `grid`, printing warnings.
 pub(crate) fn load_materials(specs: &[String], grid: &Grid) -> Result<SpectrumSet> {
     let (set, diags) = sharp_spectra::load::resolve_materials(specs, grid, &Default::default())
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+        .map_err(|e| load_failed(e, "materials"))?;
     print_diagnostics(&diags);
     Ok(set)
 }
@@ -214,7 +222,7 @@ pub(crate) fn error_table(per_light: &[LightErrors], m: usize) -> String {
     for l in per_light {
         s.push_str(&format!("{:<18} {:<16} {}\n", l.light, format!("sharp m={m}"), stats_cells(&l.sharp)));
         // The usual baselines in a fixed order, then any others by name.
-        let known = ["rgb", "pca", "drew-finlayson", "full"];
+        let known = ["rgb", "pca", "pca-light-matrix", "drew-finlayson", "full"];
         let others = l.baselines.keys().filter(|k| !known.contains(&k.as_str()));
         for name in known.iter().map(|k| k.to_string()).chain(others.cloned()) {
             if let Some(b) = l.baselines.get(&name) {

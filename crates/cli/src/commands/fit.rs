@@ -222,7 +222,7 @@ fn settings(args: &Args) -> Result<Settings> {
         two_bounce_pairs: args.pairs.unwrap_or(DEFAULT_TWO_BOUNCE_PAIRS),
         pair_seed: fit.seed,
         explicit_pairs: None,
-        baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::Full],
+        baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::PcaLightMatrix, Baseline::Full],
     };
     Ok(Settings {
         lights: args.lights.clone(),

@@ -7,7 +7,7 @@ use crate::output::write_atomic;
 use anyhow::Context;
 use sharp_spectra::ingest::{Format, IngestOptions, Scale};
 use sharp_spectra::load::{self, Spacing};
-use sharp_spectra::{export, Diagnostic, Grid, SpectrumKind};
+use sharp_spectra::{Diagnostic, Grid, SpectrumKind, export};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -79,7 +79,12 @@ impl InputArgs {
             KindArg::Reflectance => SpectrumKind::Reflectance,
             KindArg::Illuminant => SpectrumKind::Illuminant,
         };
-        IngestOptions { kind, scale, strict: self.strict, format: None }
+        IngestOptions {
+            kind,
+            scale,
+            strict: self.strict,
+            format: None,
+        }
     }
 }
 
@@ -128,8 +133,14 @@ fn import(args: ImportArgs) -> anyhow::Result<ExitCode> {
         Ok((set, warnings)) => {
             report(&warnings);
             let csv = export::to_wide_csv(&set);
-            write_atomic(&args.out, csv.as_bytes()).with_context(|| format!("writing {}", args.out.display()))?;
-            println!("wrote {}: {} spectra on {grid} ({} samples)", args.out.display(), set.len(), grid.len());
+            write_atomic(&args.out, csv.as_bytes())
+                .with_context(|| format!("writing {}", args.out.display()))?;
+            println!(
+                "wrote {}: {} spectra on {grid} ({} samples)",
+                args.out.display(),
+                set.len(),
+                grid.len()
+            );
             Ok(ExitCode::SUCCESS)
         }
     }
@@ -138,8 +149,12 @@ fn import(args: ImportArgs) -> anyhow::Result<ExitCode> {
 fn check(args: CheckArgs) -> anyhow::Result<ExitCode> {
     let opts = args.input.ingest_options();
     let grid = args.input.grid;
-    let reports: Vec<load::FileReport> =
-        args.input.inputs.iter().map(|p| load::load_file(p, &grid, &opts)).collect();
+    let reports: Vec<load::FileReport> = args
+        .input
+        .inputs
+        .iter()
+        .map(|p| load::load_file(p, &grid, &opts))
+        .collect();
     let mut errors = 0;
     let mut warnings = 0;
     for r in &reports {
@@ -176,6 +191,13 @@ fn check(args: CheckArgs) -> anyhow::Result<ExitCode> {
     let cross = load::duplicate_names(&reports);
     report(&cross);
     errors += cross.len();
-    println!("{} file(s), {errors} error(s), {warnings} warning(s) on grid {grid}", reports.len());
-    Ok(if errors == 0 { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+    println!(
+        "{} file(s), {errors} error(s), {warnings} warning(s) on grid {grid}",
+        reports.len()
+    );
+    Ok(if errors == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }

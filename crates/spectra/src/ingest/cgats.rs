@@ -23,7 +23,7 @@
 //! table with spectral fields contributes spectra. Tokens are separated by whitespace,
 //! strings are double-quoted, `#` starts a comment.
 
-use super::{number_diagnostic, parse_number, parse_wavelength_label, Pos, RawSample, RawSpectrum};
+use super::{Pos, RawSample, RawSpectrum, number_diagnostic, parse_number, parse_wavelength_label};
 use crate::Diagnostic;
 
 #[derive(Debug, Clone)]
@@ -70,13 +70,21 @@ fn tokens(text: &str, line: usize, diags: &mut Vec<Diagnostic>) -> Vec<Token> {
             if !closed {
                 diags.push(Diagnostic::error("unterminated quoted string").at(at.line, at.col));
             }
-            out.push(Token { text: s, quoted: true, at });
+            out.push(Token {
+                text: s,
+                quoted: true,
+                at,
+            });
         } else {
             let st = i;
             while i < chars.len() && !chars[i].is_whitespace() {
                 i += 1;
             }
-            out.push(Token { text: chars[st..i].iter().collect(), quoted: false, at });
+            out.push(Token {
+                text: chars[st..i].iter().collect(),
+                quoted: false,
+                at,
+            });
         }
     }
     out
@@ -110,7 +118,11 @@ pub(crate) fn parse(text: &str, diags: &mut Vec<Diagnostic>) -> (Vec<RawSpectrum
     (out, norm)
 }
 
-fn parse_tables(text: &str, norm: &mut Option<f64>, diags: &mut Vec<Diagnostic>) -> Vec<RawSpectrum> {
+fn parse_tables(
+    text: &str,
+    norm: &mut Option<f64>,
+    diags: &mut Vec<Diagnostic>,
+) -> Vec<RawSpectrum> {
     let mut state = State::Header;
     let mut table = Table::default();
     let mut out = Vec::new();
@@ -131,7 +143,8 @@ fn parse_tables(text: &str, norm: &mut Option<f64>, diags: &mut Vec<Diagnostic>)
                         Some((Ok(n), at)) => Some((n, at)),
                         _ => {
                             diags.push(
-                                Diagnostic::error(format!("{} needs a whole number", kw.text)).at(kw.at.line, kw.at.col),
+                                Diagnostic::error(format!("{} needs a whole number", kw.text))
+                                    .at(kw.at.line, kw.at.col),
                             );
                             None
                         }
@@ -141,7 +154,8 @@ fn parse_tables(text: &str, norm: &mut Option<f64>, diags: &mut Vec<Diagnostic>)
                     match toks.get(1).map(|t| parse_number(&t.text, false)) {
                         Some(Ok(v)) if v > 0.0 => *norm = Some(v),
                         _ => diags.push(
-                            Diagnostic::error("SPECTRAL_NORM needs a positive number").at(kw.at.line, kw.at.col),
+                            Diagnostic::error("SPECTRAL_NORM needs a positive number")
+                                .at(kw.at.line, kw.at.col),
                         ),
                     }
                 } else if is_kw(kw, "NUMBER_OF_FIELDS") {
@@ -164,15 +178,18 @@ fn parse_tables(text: &str, norm: &mut Option<f64>, diags: &mut Vec<Diagnostic>)
                 } else if is_kw(kw, "BEGIN_DATA") {
                     if table.fields.is_empty() {
                         diags.push(
-                            Diagnostic::error("BEGIN_DATA before any BEGIN_DATA_FORMAT: the fields are not named")
-                                .at(kw.at.line, kw.at.col),
+                            Diagnostic::error(
+                                "BEGIN_DATA before any BEGIN_DATA_FORMAT: the fields are not named",
+                            )
+                            .at(kw.at.line, kw.at.col),
                         );
                     }
                     table.begin_data = Some(kw.at);
                     state = State::Data;
                 } else if is_kw(kw, "END_DATA") || is_kw(kw, "END_DATA_FORMAT") {
                     diags.push(
-                        Diagnostic::error(format!("{} without a matching BEGIN", kw.text)).at(kw.at.line, kw.at.col),
+                        Diagnostic::error(format!("{} without a matching BEGIN", kw.text))
+                            .at(kw.at.line, kw.at.col),
                     );
                 }
             }
@@ -181,7 +198,12 @@ fn parse_tables(text: &str, norm: &mut Option<f64>, diags: &mut Vec<Diagnostic>)
                     table.fields.extend(toks[..end].iter().cloned());
                     state = State::Header;
                 } else if toks.iter().any(|t| is_kw(t, "BEGIN_DATA")) {
-                    diags.push(Diagnostic::error("BEGIN_DATA inside BEGIN_DATA_FORMAT: END_DATA_FORMAT is missing").at_line(line));
+                    diags.push(
+                        Diagnostic::error(
+                            "BEGIN_DATA inside BEGIN_DATA_FORMAT: END_DATA_FORMAT is missing",
+                        )
+                        .at_line(line),
+                    );
                     return out;
                 } else {
                     table.fields.extend(toks);
@@ -199,17 +221,22 @@ fn parse_tables(text: &str, norm: &mut Option<f64>, diags: &mut Vec<Diagnostic>)
         }
     }
     match state {
-        State::Format => diags.push(Diagnostic::error("BEGIN_DATA_FORMAT without END_DATA_FORMAT").at_line(1)),
+        State::Format => {
+            diags.push(Diagnostic::error("BEGIN_DATA_FORMAT without END_DATA_FORMAT").at_line(1))
+        }
         State::Data => {
             let at = table.begin_data.unwrap_or_default();
             diags.push(
-                Diagnostic::error("BEGIN_DATA without END_DATA: the file is truncated").at(at.line, at.col),
+                Diagnostic::error("BEGIN_DATA without END_DATA: the file is truncated")
+                    .at(at.line, at.col),
             );
         }
         State::Header => {}
     }
     if !saw_format {
-        diags.push(Diagnostic::error("no BEGIN_DATA_FORMAT: not a CGATS file with named fields").at(1, 1));
+        diags.push(
+            Diagnostic::error("no BEGIN_DATA_FORMAT: not a CGATS file with named fields").at(1, 1),
+        );
     } else if !saw_spectral && !diags.iter().any(|d| d.is_error()) {
         diags.push(
             Diagnostic::error(
@@ -222,13 +249,21 @@ fn parse_tables(text: &str, norm: &mut Option<f64>, diags: &mut Vec<Diagnostic>)
 }
 
 /// Turns a finished table into spectra; returns whether it had spectral fields.
-fn finish_table(t: Table, end_line: usize, out: &mut Vec<RawSpectrum>, diags: &mut Vec<Diagnostic>) -> bool {
+fn finish_table(
+    t: Table,
+    end_line: usize,
+    out: &mut Vec<RawSpectrum>,
+    diags: &mut Vec<Diagnostic>,
+) -> bool {
     if let Some((n, at)) = t.number_of_fields
         && n != t.fields.len()
     {
         diags.push(
-            Diagnostic::error(format!("NUMBER_OF_FIELDS is {n} but BEGIN_DATA_FORMAT names {} fields", t.fields.len()))
-                .at(at.line, at.col),
+            Diagnostic::error(format!(
+                "NUMBER_OF_FIELDS is {n} but BEGIN_DATA_FORMAT names {} fields",
+                t.fields.len()
+            ))
+            .at(at.line, at.col),
         );
     }
     if let Some((n, at)) = t.number_of_sets
@@ -251,11 +286,19 @@ fn finish_table(t: Table, end_line: usize, out: &mut Vec<RawSpectrum>, diags: &m
     if spectral.is_empty() {
         return false;
     }
-    let find = |name: &str| t.fields.iter().position(|f| f.text.eq_ignore_ascii_case(name));
+    let find = |name: &str| {
+        t.fields
+            .iter()
+            .position(|f| f.text.eq_ignore_ascii_case(name))
+    };
     let name_field = find("SAMPLE_NAME").or_else(|| find("SAMPLE_ID"));
     for (k, (line, row)) in t.rows.iter().enumerate() {
         if row.len() != t.fields.len() {
-            let col = row.get(t.fields.len()).or(row.last()).map(|x| x.at.col).unwrap_or(1);
+            let col = row
+                .get(t.fields.len())
+                .or(row.last())
+                .map(|x| x.at.col)
+                .unwrap_or(1);
             diags.push(
                 Diagnostic::error(format!(
                     "set has {} value(s) but BEGIN_DATA_FORMAT names {} fields (ragged row)",
@@ -270,12 +313,26 @@ fn finish_table(t: Table, end_line: usize, out: &mut Vec<RawSpectrum>, diags: &m
             Some(i) => (row[i].text.clone(), row[i].at),
             None => (format!("sample {}", k + 1), row[0].at),
         };
-        let mut spec = RawSpectrum { name, name_at, samples: Vec::new() };
+        let mut spec = RawSpectrum {
+            name,
+            name_at,
+            samples: Vec::new(),
+        };
         for &(i, nm, nm_at) in &spectral {
             let tok = &row[i];
             match parse_number(&tok.text, true) {
-                Ok(value) => spec.samples.push(RawSample { nm, nm_at, value, value_at: tok.at }),
-                Err(e) => diags.push(number_diagnostic(e, &tok.text, &format!("'{}' at {nm} nm", spec.name), tok.at)),
+                Ok(value) => spec.samples.push(RawSample {
+                    nm,
+                    nm_at,
+                    value,
+                    value_at: tok.at,
+                }),
+                Err(e) => diags.push(number_diagnostic(
+                    e,
+                    &tok.text,
+                    &format!("'{}' at {nm} nm", spec.name),
+                    tok.at,
+                )),
             }
         }
         out.push(spec);
@@ -305,7 +362,15 @@ mod tests {
         let mut d = Vec::new();
         parse(text, &mut d);
         let msgs: Vec<String> = d.iter().map(|x| x.to_string()).collect();
-        assert!(msgs.iter().any(|m| m.starts_with("6:2: error: NUMBER_OF_SETS is 3")), "{msgs:?}");
-        assert!(msgs.iter().any(|m| m.starts_with("9:2: error: set has 2 value(s)")), "{msgs:?}");
+        assert!(
+            msgs.iter()
+                .any(|m| m.starts_with("6:2: error: NUMBER_OF_SETS is 3")),
+            "{msgs:?}"
+        );
+        assert!(
+            msgs.iter()
+                .any(|m| m.starts_with("9:2: error: set has 2 value(s)")),
+            "{msgs:?}"
+        );
     }
 }

@@ -13,7 +13,7 @@
 //! (`380`, `380nm`, `nm380`, ...), each row is a spectrum (long). A wide file whose first line
 //! is all numbers has no header; its spectra are named after the file.
 
-use super::{number_diagnostic, parse_number, parse_wavelength_label, Pos, RawSample, RawSpectrum};
+use super::{Pos, RawSample, RawSpectrum, number_diagnostic, parse_number, parse_wavelength_label};
 use crate::Diagnostic;
 use std::path::Path;
 
@@ -85,11 +85,19 @@ pub fn sniff_delimiter(text: &str) -> Delimiter {
 }
 
 /// Splits text into records, tracking the line and column of every field.
-pub(crate) fn split_records(text: &str, delim: Delimiter, diags: &mut Vec<Diagnostic>) -> Vec<Record> {
+pub(crate) fn split_records(
+    text: &str,
+    delim: Delimiter,
+    diags: &mut Vec<Diagnostic>,
+) -> Vec<Record> {
     let d = delim.char();
     let mut records = Vec::new();
     let mut fields: Vec<Field> = Vec::new();
-    let mut field = Field { text: String::new(), quoted: false, at: Pos::new(1, 1) };
+    let mut field = Field {
+        text: String::new(),
+        quoted: false,
+        at: Pos::new(1, 1),
+    };
     let mut field_started = false; // saw a non-blank character or a quote in this field
     let (mut line, mut col) = (1usize, 0usize);
     let mut record_line = 1usize;
@@ -98,7 +106,14 @@ pub(crate) fn split_records(text: &str, delim: Delimiter, diags: &mut Vec<Diagno
 
     // Columns in diagnostics count fields (as a spreadsheet counts columns), not characters.
     let finish_field = |fields: &mut Vec<Field>, field: &mut Field, next_at: Pos| {
-        let mut f = std::mem::replace(field, Field { text: String::new(), quoted: false, at: next_at });
+        let mut f = std::mem::replace(
+            field,
+            Field {
+                text: String::new(),
+                quoted: false,
+                at: next_at,
+            },
+        );
         f.at.col = fields.len() + 1;
         if !f.quoted {
             f.text = f.text.trim().to_string();
@@ -139,12 +154,19 @@ pub(crate) fn split_records(text: &str, delim: Delimiter, diags: &mut Vec<Diagno
         if c == '\n' {
             if field_started || !fields.is_empty() {
                 finish_field(&mut fields, &mut field, Pos::new(line + 1, 1));
-                records.push(Record { fields: std::mem::take(&mut fields), line: record_line });
+                records.push(Record {
+                    fields: std::mem::take(&mut fields),
+                    line: record_line,
+                });
             }
             line += 1;
             col = 0;
             record_line = line;
-            field = Field { text: String::new(), quoted: false, at: Pos::new(line, 1) };
+            field = Field {
+                text: String::new(),
+                quoted: false,
+                at: Pos::new(line, 1),
+            };
             field_started = false;
             after_quote = false;
             reported_after_quote = false;
@@ -172,8 +194,10 @@ pub(crate) fn split_records(text: &str, delim: Delimiter, diags: &mut Vec<Diagno
         if after_quote {
             if !c.is_whitespace() && !reported_after_quote {
                 diags.push(
-                    Diagnostic::error(format!("unexpected '{c}' after the closing quote of a field"))
-                        .at(line, fields.len() + 1),
+                    Diagnostic::error(format!(
+                        "unexpected '{c}' after the closing quote of a field"
+                    ))
+                    .at(line, fields.len() + 1),
                 );
                 reported_after_quote = true;
             }
@@ -193,7 +217,10 @@ pub(crate) fn split_records(text: &str, delim: Delimiter, diags: &mut Vec<Diagno
     }
     if field_started || !fields.is_empty() {
         finish_field(&mut fields, &mut field, Pos::new(line, col + 1));
-        records.push(Record { fields, line: record_line });
+        records.push(Record {
+            fields,
+            line: record_line,
+        });
     }
     records
         .into_iter()
@@ -202,7 +229,11 @@ pub(crate) fn split_records(text: &str, delim: Delimiter, diags: &mut Vec<Diagno
             if !first.quoted && first.text.starts_with('#') {
                 return None;
             }
-            while r.fields.last().is_some_and(|f| !f.quoted && f.text.is_empty()) {
+            while r
+                .fields
+                .last()
+                .is_some_and(|f| !f.quoted && f.text.is_empty())
+            {
                 r.fields.pop();
             }
             if r.fields.is_empty() { None } else { Some(r) }
@@ -224,7 +255,10 @@ pub(crate) fn parse(text: &str, path: &Path, diags: &mut Vec<Diagnostic>) -> Vec
     }
     // Long if the first data row starts with a name and most header cells are wavelengths
     // (most, not all, so that one mistyped header such as `44O` is reported as such).
-    let wavelength_headers = header.fields[1..].iter().filter(|f| parse_wavelength_label(&f.text).is_some()).count();
+    let wavelength_headers = header.fields[1..]
+        .iter()
+        .filter(|f| parse_wavelength_label(&f.text).is_some())
+        .count();
     let long = records.get(1).is_some_and(|r| !num(&r.fields[0]))
         && wavelength_headers >= 2
         && 2 * wavelength_headers > header.fields.len() - 1;
@@ -236,7 +270,12 @@ pub(crate) fn parse(text: &str, path: &Path, diags: &mut Vec<Diagnostic>) -> Vec
 }
 
 fn ragged(r: &Record, expected: usize) -> Diagnostic {
-    let col = r.fields.get(expected).or(r.fields.last()).map(|f| f.at.col).unwrap_or(1);
+    let col = r
+        .fields
+        .get(expected)
+        .or(r.fields.last())
+        .map(|f| f.at.col)
+        .unwrap_or(1);
     Diagnostic::error(format!(
         "row has {} field(s) but the header has {expected} (ragged row)",
         r.fields.len()
@@ -255,11 +294,18 @@ fn parse_wide(
     let mut spectra: Vec<RawSpectrum> = match header {
         Some(h) => h.fields[1..]
             .iter()
-            .map(|f| RawSpectrum { name: f.text.clone(), name_at: f.at, samples: Vec::new() })
+            .map(|f| RawSpectrum {
+                name: f.text.clone(),
+                name_at: f.at,
+                samples: Vec::new(),
+            })
             .collect(),
         None => {
             let first = &rows[0];
-            let stem = path.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "spectrum".into());
+            let stem = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().to_string())
+                .unwrap_or_else(|| "spectrum".into());
             let n = first.fields.len().saturating_sub(1);
             diags.push(
                 Diagnostic::warning(format!(
@@ -270,7 +316,11 @@ fn parse_wide(
             );
             (1..=n)
                 .map(|i| RawSpectrum {
-                    name: if n == 1 { stem.clone() } else { format!("{stem}-{i}") },
+                    name: if n == 1 {
+                        stem.clone()
+                    } else {
+                        format!("{stem}-{i}")
+                    },
                     name_at: first.fields[i].at,
                     samples: Vec::new(),
                 })
@@ -297,14 +347,29 @@ fn parse_wide(
         let nm = match parse_number(&wl.text, decimal_comma) {
             Ok(v) => v,
             Err(e) => {
-                diags.push(number_diagnostic(e, &wl.text, "wavelength in nm, first column", wl.at));
+                diags.push(number_diagnostic(
+                    e,
+                    &wl.text,
+                    "wavelength in nm, first column",
+                    wl.at,
+                ));
                 continue;
             }
         };
         for (spec, f) in spectra.iter_mut().zip(&r.fields[1..]) {
             match parse_number(&f.text, decimal_comma) {
-                Ok(value) => spec.samples.push(RawSample { nm, nm_at: wl.at, value, value_at: f.at }),
-                Err(e) => diags.push(number_diagnostic(e, &f.text, &format!("'{}' at {nm} nm", spec.name), f.at)),
+                Ok(value) => spec.samples.push(RawSample {
+                    nm,
+                    nm_at: wl.at,
+                    value,
+                    value_at: f.at,
+                }),
+                Err(e) => diags.push(number_diagnostic(
+                    e,
+                    &f.text,
+                    &format!("'{}' at {nm} nm", spec.name),
+                    f.at,
+                )),
             }
         }
     }
@@ -312,7 +377,11 @@ fn parse_wide(
 }
 
 /// Long: the header holds wavelengths, every following row is `name, value, value, ...`.
-fn parse_long(records: &[Record], decimal_comma: bool, diags: &mut Vec<Diagnostic>) -> Vec<RawSpectrum> {
+fn parse_long(
+    records: &[Record],
+    decimal_comma: bool,
+    diags: &mut Vec<Diagnostic>,
+) -> Vec<RawSpectrum> {
     let header = &records[0];
     let mut wavelengths: Vec<Option<(f64, Pos)>> = Vec::new();
     for f in &header.fields[1..] {
@@ -336,12 +405,26 @@ fn parse_long(records: &[Record], decimal_comma: bool, diags: &mut Vec<Diagnosti
             continue;
         }
         let name = &r.fields[0];
-        let mut spec = RawSpectrum { name: name.text.clone(), name_at: name.at, samples: Vec::new() };
+        let mut spec = RawSpectrum {
+            name: name.text.clone(),
+            name_at: name.at,
+            samples: Vec::new(),
+        };
         for (wl, f) in wavelengths.iter().zip(&r.fields[1..]) {
             let Some((nm, nm_at)) = *wl else { continue };
             match parse_number(&f.text, decimal_comma) {
-                Ok(value) => spec.samples.push(RawSample { nm, nm_at, value, value_at: f.at }),
-                Err(e) => diags.push(number_diagnostic(e, &f.text, &format!("'{}' at {nm} nm", spec.name), f.at)),
+                Ok(value) => spec.samples.push(RawSample {
+                    nm,
+                    nm_at,
+                    value,
+                    value_at: f.at,
+                }),
+                Err(e) => diags.push(number_diagnostic(
+                    e,
+                    &f.text,
+                    &format!("'{}' at {nm} nm", spec.name),
+                    f.at,
+                )),
             }
         }
         out.push(spec);
@@ -357,13 +440,25 @@ mod tests {
         let mut diags = Vec::new();
         let r = split_records(t, d, &mut diags);
         assert!(diags.is_empty(), "{diags:?}");
-        r.into_iter().map(|r| r.fields.into_iter().map(|f| f.text).collect()).collect()
+        r.into_iter()
+            .map(|r| r.fields.into_iter().map(|f| f.text).collect())
+            .collect()
     }
 
     #[test]
     fn quoted_fields_and_line_endings() {
-        let r = split("nm,\"a, \"\"b\"\"\",c\r\n400,1,2\r\n\r\n# note\n405,3,4,\n", Delimiter::Comma);
-        assert_eq!(r, vec![vec!["nm", "a, \"b\"", "c"], vec!["400", "1", "2"], vec!["405", "3", "4"]]);
+        let r = split(
+            "nm,\"a, \"\"b\"\"\",c\r\n400,1,2\r\n\r\n# note\n405,3,4,\n",
+            Delimiter::Comma,
+        );
+        assert_eq!(
+            r,
+            vec![
+                vec!["nm", "a, \"b\"", "c"],
+                vec!["400", "1", "2"],
+                vec!["405", "3", "4"]
+            ]
+        );
     }
 
     #[test]

@@ -57,7 +57,13 @@ type PResult<T> = Result<T, Diagnostic>;
 
 impl<'a> Parser<'a> {
     fn new(text: &'a str) -> Self {
-        Parser { chars: text.chars().collect(), i: 0, line: 1, col: 1, _text: text }
+        Parser {
+            chars: text.chars().collect(),
+            i: 0,
+            line: 1,
+            col: 1,
+            _text: text,
+        }
     }
 
     fn pos(&self) -> Pos {
@@ -148,7 +154,9 @@ impl<'a> Parser<'a> {
         if !valid_json_number(&s) {
             return Err(self.err(format!("'{s}' is not a JSON number")));
         }
-        let v: f64 = s.parse().map_err(|_| self.err(format!("'{s}' is not a number")))?;
+        let v: f64 = s
+            .parse()
+            .map_err(|_| self.err(format!("'{s}' is not a number")))?;
         Ok(Value::Number(if v.is_finite() { Some(v) } else { None }))
     }
 
@@ -159,7 +167,8 @@ impl<'a> Parser<'a> {
         loop {
             match self.bump() {
                 None => {
-                    return Err(Diagnostic::error("JSON syntax: unterminated string").at(start.line, start.col));
+                    return Err(Diagnostic::error("JSON syntax: unterminated string")
+                        .at(start.line, start.col));
                 }
                 Some('"') => return Ok(s),
                 Some('\\') => match self.bump() {
@@ -177,7 +186,9 @@ impl<'a> Parser<'a> {
                             let d = self.bump().and_then(|c| c.to_digit(16));
                             match d {
                                 Some(d) => code = code * 16 + d,
-                                None => return Err(self.err("bad \\u escape: four hex digits expected")),
+                                None => {
+                                    return Err(self.err("bad \\u escape: four hex digits expected"));
+                                }
                             }
                         }
                         // Surrogate pairs: keep it simple and correct, replace lone halves.
@@ -231,7 +242,12 @@ impl<'a> Parser<'a> {
                     self.bump();
                     return Ok(Value::Array(items));
                 }
-                _ => return Err(self.err(format!("expected ',' or ']' in array, found {}", self.found()))),
+                _ => {
+                    return Err(self.err(format!(
+                        "expected ',' or ']' in array, found {}",
+                        self.found()
+                    )));
+                }
             }
         }
     }
@@ -253,7 +269,10 @@ impl<'a> Parser<'a> {
             let key = self.string()?;
             self.ws();
             if self.peek() != Some(':') {
-                return Err(self.err(format!("expected ':' after key \"{key}\", found {}", self.found())));
+                return Err(self.err(format!(
+                    "expected ':' after key \"{key}\", found {}",
+                    self.found()
+                )));
             }
             self.bump();
             let (v, at) = self.value(depth + 1)?;
@@ -267,7 +286,12 @@ impl<'a> Parser<'a> {
                     self.bump();
                     return Ok(Value::Object(members));
                 }
-                _ => return Err(self.err(format!("expected ',' or '}}' in object, found {}", self.found()))),
+                _ => {
+                    return Err(self.err(format!(
+                        "expected ',' or '}}' in object, found {}",
+                        self.found()
+                    )));
+                }
             }
         }
     }
@@ -315,7 +339,11 @@ fn at(d: Diagnostic, p: Pos) -> Diagnostic {
 }
 
 /// Parses JSON text into raw spectra; `kind` is what the caller asked for.
-pub(crate) fn parse(text: &str, kind: SpectrumKind, diags: &mut Vec<Diagnostic>) -> Vec<RawSpectrum> {
+pub(crate) fn parse(
+    text: &str,
+    kind: SpectrumKind,
+    diags: &mut Vec<Diagnostic>,
+) -> Vec<RawSpectrum> {
     let mut p = Parser::new(text);
     let (root, root_at) = match p.value(0) {
         Ok(v) => v,
@@ -326,7 +354,10 @@ pub(crate) fn parse(text: &str, kind: SpectrumKind, diags: &mut Vec<Diagnostic>)
     };
     p.ws();
     if p.peek().is_some() {
-        diags.push(p.err(format!("unexpected {} after the end of the document", p.found())));
+        diags.push(p.err(format!(
+            "unexpected {} after the end of the document",
+            p.found()
+        )));
         return Vec::new();
     }
     let items: Vec<(Value, Pos)> = match root {
@@ -337,14 +368,20 @@ pub(crate) fn parse(text: &str, kind: SpectrumKind, diags: &mut Vec<Diagnostic>)
                 if key == "spectra" {
                     list = Some((v, v_at));
                 } else {
-                    diags.push(at(Diagnostic::warning(format!("unknown key \"{key}\" ignored")), key_at));
+                    diags.push(at(
+                        Diagnostic::warning(format!("unknown key \"{key}\" ignored")),
+                        key_at,
+                    ));
                 }
             }
             match list {
                 Some((Value::Array(items), _)) => items,
                 Some((other, v_at)) => {
                     diags.push(at(
-                        Diagnostic::error(format!("\"spectra\" must be an array, found {}", other.type_name())),
+                        Diagnostic::error(format!(
+                            "\"spectra\" must be an array, found {}",
+                            other.type_name()
+                        )),
                         v_at,
                     ));
                     return Vec::new();
@@ -364,13 +401,26 @@ pub(crate) fn parse(text: &str, kind: SpectrumKind, diags: &mut Vec<Diagnostic>)
             return Vec::new();
         }
     };
-    items.into_iter().enumerate().filter_map(|(i, (v, v_at))| spectrum(i, v, v_at, kind, diags)).collect()
+    items
+        .into_iter()
+        .enumerate()
+        .filter_map(|(i, (v, v_at))| spectrum(i, v, v_at, kind, diags))
+        .collect()
 }
 
-fn spectrum(index: usize, v: Value, v_at: Pos, kind: SpectrumKind, diags: &mut Vec<Diagnostic>) -> Option<RawSpectrum> {
+fn spectrum(
+    index: usize,
+    v: Value,
+    v_at: Pos,
+    kind: SpectrumKind,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<RawSpectrum> {
     let Value::Object(members) = v else {
         diags.push(at(
-            Diagnostic::error(format!("spectra[{index}] must be an object, found {}", v.type_name())),
+            Diagnostic::error(format!(
+                "spectra[{index}] must be an object, found {}",
+                v.type_name()
+            )),
             v_at,
         ));
         return None;
@@ -391,13 +441,19 @@ fn spectrum(index: usize, v: Value, v_at: Pos, kind: SpectrumKind, diags: &mut V
                 match given {
                     None => {
                         diags.push(at(
-                            Diagnostic::error(format!("kind \"{s}\" is neither \"reflectance\" nor \"illuminant\"")),
+                            Diagnostic::error(format!(
+                                "kind \"{s}\" is neither \"reflectance\" nor \"illuminant\""
+                            )),
                             val_at,
                         ));
                         ok = false;
                     }
                     Some(k) if k != kind => {
-                        let flag = if k == SpectrumKind::Illuminant { "illuminant" } else { "reflectance" };
+                        let flag = if k == SpectrumKind::Illuminant {
+                            "illuminant"
+                        } else {
+                            "reflectance"
+                        };
                         diags.push(at(
                             Diagnostic::error(format!(
                                 "spectrum is marked kind \"{s}\" but {} were asked for (pass --kind {flag})",
@@ -413,18 +469,31 @@ fn spectrum(index: usize, v: Value, v_at: Pos, kind: SpectrumKind, diags: &mut V
             ("wavelengths_nm", Value::Array(a)) => wls = Some((a, val_at)),
             ("values", Value::Array(a)) => vals = Some((a, val_at)),
             (k @ ("name" | "kind" | "wavelengths_nm" | "values"), other) => {
-                let want = if k == "name" || k == "kind" { "a string" } else { "an array of numbers" };
+                let want = if k == "name" || k == "kind" {
+                    "a string"
+                } else {
+                    "an array of numbers"
+                };
                 diags.push(at(
-                    Diagnostic::error(format!("\"{k}\" must be {want}, found {}", other.type_name())),
+                    Diagnostic::error(format!(
+                        "\"{k}\" must be {want}, found {}",
+                        other.type_name()
+                    )),
                     val_at,
                 ));
                 ok = false;
             }
-            (_, _) => diags.push(at(Diagnostic::warning(format!("unknown key \"{key}\" ignored")), key_at)),
+            (_, _) => diags.push(at(
+                Diagnostic::warning(format!("unknown key \"{key}\" ignored")),
+                key_at,
+            )),
         }
     }
     let missing = |what: &str, diags: &mut Vec<Diagnostic>| {
-        diags.push(at(Diagnostic::error(format!("spectra[{index}] has no \"{what}\"")), v_at));
+        diags.push(at(
+            Diagnostic::error(format!("spectra[{index}] has no \"{what}\"")),
+            v_at,
+        ));
     };
     if name.is_none() {
         missing("name", diags);
@@ -452,25 +521,45 @@ fn spectrum(index: usize, v: Value, v_at: Pos, kind: SpectrumKind, diags: &mut V
         let nm = number(w, w_at, &format!("wavelength of '{name}'"), diags);
         let value = number(x, x_at, &format!("value of '{name}'"), diags);
         match (nm, value) {
-            (Some(nm), Some(value)) => samples.push(RawSample { nm, nm_at: w_at, value, value_at: x_at }),
+            (Some(nm), Some(value)) => samples.push(RawSample {
+                nm,
+                nm_at: w_at,
+                value,
+                value_at: x_at,
+            }),
             _ => ok = false,
         }
     }
     if !ok {
         return None;
     }
-    Some(RawSpectrum { name, name_at, samples })
+    Some(RawSpectrum {
+        name,
+        name_at,
+        samples,
+    })
 }
 
 fn number(v: Value, p: Pos, what: &str, diags: &mut Vec<Diagnostic>) -> Option<f64> {
     match v {
         Value::Number(Some(x)) => Some(x),
         Value::Number(None) => {
-            diags.push(at(Diagnostic::error(format!("{what} is not finite; NaN and infinity are not allowed")), p));
+            diags.push(at(
+                Diagnostic::error(format!(
+                    "{what} is not finite; NaN and infinity are not allowed"
+                )),
+                p,
+            ));
             None
         }
         other => {
-            diags.push(at(Diagnostic::error(format!("{what} must be a number, found {}", other.type_name())), p));
+            diags.push(at(
+                Diagnostic::error(format!(
+                    "{what} must be a number, found {}",
+                    other.type_name()
+                )),
+                p,
+            ));
             None
         }
     }

@@ -16,7 +16,7 @@ pub mod csv;
 pub mod json;
 
 use crate::diagnostic::{dedup, join};
-use crate::{Diagnostic, SpectrumKind, TabulatedSpectrum, MAX_WAVELENGTH_NM, MIN_WAVELENGTH_NM};
+use crate::{Diagnostic, MAX_WAVELENGTH_NM, MIN_WAVELENGTH_NM, SpectrumKind, TabulatedSpectrum};
 use std::path::{Path, PathBuf};
 
 /// Reflectances at or above this (after scaling) are clamped to 0 with a warning; below it,
@@ -70,14 +70,22 @@ pub struct IngestOptions {
 impl Default for IngestOptions {
     /// Reflectances, [`Scale::Auto`], not strict, sniffed format.
     fn default() -> Self {
-        IngestOptions { kind: SpectrumKind::Reflectance, scale: Scale::Auto, strict: false, format: None }
+        IngestOptions {
+            kind: SpectrumKind::Reflectance,
+            scale: Scale::Auto,
+            strict: false,
+            format: None,
+        }
     }
 }
 
 impl IngestOptions {
     /// Default options for spectra of `kind`.
     pub fn for_kind(kind: SpectrumKind) -> Self {
-        IngestOptions { kind, ..IngestOptions::default() }
+        IngestOptions {
+            kind,
+            ..IngestOptions::default()
+        }
     }
 }
 
@@ -141,7 +149,11 @@ pub fn read_path(path: &Path, opts: &IngestOptions) -> Result<Ingested, IngestEr
 
 /// Reads spectra from the bytes of a file; `path` names the file in diagnostics and its
 /// extension helps choose the format. Never panics, whatever the bytes.
-pub fn read_bytes(bytes: &[u8], path: &Path, opts: &IngestOptions) -> Result<Ingested, IngestError> {
+pub fn read_bytes(
+    bytes: &[u8],
+    path: &Path,
+    opts: &IngestOptions,
+) -> Result<Ingested, IngestError> {
     let mut diags = Vec::new();
     let text = decode(bytes, &mut diags);
     let format = opts.format.unwrap_or_else(|| sniff_format(path, &text));
@@ -176,14 +188,27 @@ pub fn read_bytes(bytes: &[u8], path: &Path, opts: &IngestOptions) -> Result<Ing
     }
     let locations = spectra
         .iter()
-        .map(|(_, at, wl)| SourceLocation { file: path.to_path_buf(), line: at.line, column: at.col, wavelength_at: wl.clone() })
+        .map(|(_, at, wl)| SourceLocation {
+            file: path.to_path_buf(),
+            line: at.line,
+            column: at.col,
+            wavelength_at: wl.clone(),
+        })
         .collect();
-    Ok(Ingested { spectra: spectra.into_iter().map(|(s, _, _)| s).collect(), warnings: diags, locations, format })
+    Ok(Ingested {
+        spectra: spectra.into_iter().map(|(s, _, _)| s).collect(),
+        warnings: diags,
+        locations,
+        format,
+    })
 }
 
 /// The format of a file: by extension, then by content.
 pub fn sniff_format(path: &Path, text: &str) -> Format {
-    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
     match ext.as_str() {
         "csv" | "tsv" => return Format::Csv,
         "json" => return Format::Json,
@@ -194,8 +219,15 @@ pub fn sniff_format(path: &Path, text: &str) -> Format {
     if trimmed.starts_with('{') || trimmed.starts_with('[') {
         return Format::Json;
     }
-    let first = trimmed.lines().next().unwrap_or("").trim().to_ascii_uppercase();
-    if first.starts_with("CGATS") || first.starts_with("CTI") || first.starts_with("IT8")
+    let first = trimmed
+        .lines()
+        .next()
+        .unwrap_or("")
+        .trim()
+        .to_ascii_uppercase();
+    if first.starts_with("CGATS")
+        || first.starts_with("CTI")
+        || first.starts_with("IT8")
         || text.lines().any(|l| l.trim() == "BEGIN_DATA_FORMAT")
     {
         return Format::Cgats;
@@ -211,7 +243,11 @@ fn decode(bytes: &[u8], diags: &mut Vec<Diagnostic>) -> String {
             .chunks(2)
             .map(|c| {
                 let (a, b) = (c[0], *c.get(1).unwrap_or(&0));
-                if le { u16::from_le_bytes([a, b]) } else { u16::from_be_bytes([a, b]) }
+                if le {
+                    u16::from_le_bytes([a, b])
+                } else {
+                    u16::from_be_bytes([a, b])
+                }
             })
             .collect();
         String::from_utf16_lossy(&units)
@@ -290,7 +326,10 @@ pub(crate) fn parse_number(text: &str, decimal_comma: bool) -> Result<f64, Numbe
     }
     let lower = t.to_ascii_lowercase();
     let unsigned = lower.trim_start_matches(['+', '-']);
-    if matches!(unsigned, "nan" | "inf" | "infinity" | "1.#inf" | "1.#qnan" | "1.#ind") {
+    if matches!(
+        unsigned,
+        "nan" | "inf" | "infinity" | "1.#inf" | "1.#qnan" | "1.#ind"
+    ) {
         return Err(NumberError::NotFinite);
     }
     // Only plain decimal notation: digits, one point, optional exponent. This rejects
@@ -303,7 +342,10 @@ pub(crate) fn parse_number(text: &str, decimal_comma: bool) -> Result<f64, Numbe
     } else {
         t
     };
-    if !t.chars().all(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E')) {
+    if !t
+        .chars()
+        .all(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E'))
+    {
         return Err(NumberError::NotNumber);
     }
     match t.parse::<f64>() {
@@ -319,7 +361,9 @@ pub(crate) fn number_diagnostic(err: NumberError, text: &str, what: &str, at: Po
     let msg = match err {
         NumberError::Empty => format!("empty cell ({what})"),
         NumberError::NotNumber => format!("non-numeric cell '{shown}' ({what})"),
-        NumberError::NotFinite => format!("value '{shown}' is not finite ({what}); NaN and infinity are not allowed"),
+        NumberError::NotFinite => {
+            format!("value '{shown}' is not finite ({what}); NaN and infinity are not allowed")
+        }
     };
     Diagnostic::error(msg).at(at.line, at.col)
 }
@@ -329,7 +373,15 @@ pub(crate) fn number_diagnostic(err: NumberError, text: &str, what: &str, at: Po
 pub(crate) fn parse_wavelength_label(label: &str) -> Option<f64> {
     let upper = label.trim().to_ascii_uppercase();
     let mut s = upper.as_str();
-    for prefix in ["SPECTRAL_NM_", "SPECTRAL_NM", "SPECTRAL_", "NM_", "NM", "R_", "R"] {
+    for prefix in [
+        "SPECTRAL_NM_",
+        "SPECTRAL_NM",
+        "SPECTRAL_",
+        "NM_",
+        "NM",
+        "R_",
+        "R",
+    ] {
         if let Some(rest) = s.strip_prefix(prefix) {
             s = rest;
             break;
@@ -487,8 +539,20 @@ fn validate(
             );
         }
         if ok {
-            let wl_at = spec.samples.iter().map(|s| (s.nm_at.line as u32, s.nm_at.col as u32)).collect();
-            out.push((TabulatedSpectrum { name: spec.name, wavelengths_nm: wavelengths, values }, name_at, wl_at));
+            let wl_at = spec
+                .samples
+                .iter()
+                .map(|s| (s.nm_at.line as u32, s.nm_at.col as u32))
+                .collect();
+            out.push((
+                TabulatedSpectrum {
+                    name: spec.name,
+                    wavelengths_nm: wavelengths,
+                    values,
+                },
+                name_at,
+                wl_at,
+            ));
         }
     }
     if opts.kind == SpectrumKind::Reflectance {
@@ -534,7 +598,16 @@ mod tests {
 
     #[test]
     fn wavelength_labels() {
-        for l in ["380", "380nm", "380 nm", "nm380", "SPECTRAL_NM380", "SPECTRAL_NM_380", "SPECTRAL_380", "R380"] {
+        for l in [
+            "380",
+            "380nm",
+            "380 nm",
+            "nm380",
+            "SPECTRAL_NM380",
+            "SPECTRAL_NM_380",
+            "SPECTRAL_380",
+            "R380",
+        ] {
             assert_eq!(parse_wavelength_label(l), Some(380.0), "{l}");
         }
         assert_eq!(parse_wavelength_label("SAMPLE_ID"), None);
@@ -542,10 +615,22 @@ mod tests {
 
     #[test]
     fn sniffing() {
-        assert_eq!(sniff_format(Path::new("a.txt"), " {\"spectra\": []}"), Format::Json);
-        assert_eq!(sniff_format(Path::new("a.txt"), "CGATS.17\n"), Format::Cgats);
-        assert_eq!(sniff_format(Path::new("a"), "X\nBEGIN_DATA_FORMAT\n"), Format::Cgats);
-        assert_eq!(sniff_format(Path::new("a.txt"), "nm,a\n400,1\n"), Format::Csv);
+        assert_eq!(
+            sniff_format(Path::new("a.txt"), " {\"spectra\": []}"),
+            Format::Json
+        );
+        assert_eq!(
+            sniff_format(Path::new("a.txt"), "CGATS.17\n"),
+            Format::Cgats
+        );
+        assert_eq!(
+            sniff_format(Path::new("a"), "X\nBEGIN_DATA_FORMAT\n"),
+            Format::Cgats
+        );
+        assert_eq!(
+            sniff_format(Path::new("a.txt"), "nm,a\n400,1\n"),
+            Format::Csv
+        );
         assert_eq!(sniff_format(Path::new("a.json"), "nm,a"), Format::Json);
     }
 }

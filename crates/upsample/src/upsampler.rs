@@ -1,0 +1,38 @@
+//! Table lookup plus polish: trilinear interpolation of the coefficient table gives a start
+//! that is within about 1 ΔE00 (32^3) of the colour; a few Gauss-Newton steps from there make
+//! the round trip exact to the solver tolerance. Interpolation alone is not enough near the
+//! saturated edges of the gamut, where the coefficients change fastest (measured in
+//! `tests/round_trip.rs`).
+
+use crate::colorimetry::SpaceColorimetry;
+use crate::gauss_newton::fit_rgb;
+use crate::sigmoid::SigmoidPolynomial;
+use crate::table::CoefficientTable;
+use crate::UpsampleError;
+
+/// RGB to sigmoid-polynomial reflectances for one space.
+#[derive(Clone, Debug)]
+pub struct Upsampler {
+    /// The coefficient table.
+    pub table: CoefficientTable,
+    /// The colorimetry the table was fitted for.
+    pub colorimetry: SpaceColorimetry,
+}
+
+impl Upsampler {
+    /// The upsampler of `space` with its committed table.
+    pub fn bundled(space: &str) -> Result<Upsampler, UpsampleError> {
+        let table = crate::bundled_table(space)?;
+        let colorimetry = SpaceColorimetry::new(&table.space)?;
+        Ok(Upsampler { table, colorimetry })
+    }
+
+    /// The reflectance of linear `rgb` in [0, 1]^3: table interpolation, then Gauss-Newton
+    /// polish. Returns the spectrum and its remaining CIE76 residual.
+    pub fn reflectance(&self, rgb: [f64; 3]) -> (SigmoidPolynomial, f64) {
+        let start = self.table.fetch(rgb);
+        let rgb = rgb.map(|v| v.clamp(0.0, 1.0));
+        let (c, residual) = fit_rgb(&self.colorimetry, rgb, start.c);
+        (SigmoidPolynomial { c }, residual)
+    }
+}
