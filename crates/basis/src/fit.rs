@@ -79,11 +79,13 @@ impl FromStr for Solver {
 #[serde(rename_all = "kebab-case")]
 pub enum SpectralWeighting {
     /// Every grid sample counts equally (plain least squares on spectra).
-    #[default]
     Uniform,
     /// Samples weighted by the observer's sensitivity `(x_bar + y_bar + z_bar) / max`, floored
     /// at [`OBSERVER_WEIGHT_FLOOR`], in both the PCA and the sharpening objective: errors
-    /// the eye cannot see cost little.
+    /// the eye cannot see cost little. The default: on Munsell 1269 under F2 at m = 8 it
+    /// lowers the one-bounce p99 from 1.15 to 0.50 dE00 and the two-bounce p99 from 1.76 to
+    /// 1.11 (D65 and A stay within the targets).
+    #[default]
     Observer,
 }
 
@@ -124,9 +126,11 @@ pub struct FitOptions {
 
 impl Default for FitOptions {
     /// Two-bounce-aware reduced fit, all second-bounce pairs, equal-luminance lights,
-    /// cond(T) <= 100, 4 random starts. The second-bounce weight 0.25 is the measured
-    /// compromise (see `docs` / the solver report): large enough to keep second bounces
-    /// accurate, small enough not to cost one-bounce accuracy under spiky lights.
+    /// observer-weighted spectral errors, cond(T) <= 100, 4 random starts. The second-bounce
+    /// weight 0.25 is the measured compromise on Munsell 1269 (m = 6 and 8, D65 / A / F2):
+    /// weight 0 leaves two-bounce p99 at 4-28 dE00; 0.1-1 bring it to 1-2 while one-bounce
+    /// p99 moves by less than 0.1, except under F2 at m = 8 where any weight costs one-bounce
+    /// accuracy (see the solver notes in docs).
     fn default() -> Self {
         FitOptions {
             solver: Solver::Reduced,
@@ -134,7 +138,7 @@ impl Default for FitOptions {
             two_bounce_weight: 0.25,
             max_cond: 100.0,
             light_weighting: LightWeighting::EqualLuminance,
-            spectral_weighting: SpectralWeighting::Uniform,
+            spectral_weighting: SpectralWeighting::Observer,
             second_bounce_pairs: 0,
             seed: 1,
             random_starts: 4,
@@ -390,12 +394,8 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
             let results: Vec<Option<(DMatrix<f64>, Evaluation, u64)>> =
                 starts.par_iter().map(|(_, t0)| refine(&objective, t0, &ropts)).collect();
             let mut best: Option<(usize, DMatrix<f64>, Evaluation, u64)> = None;
+            let totals: Vec<f64> = results.iter().flatten().map(|r| r.1.total).collect();
             for (i, r) in results.into_iter().enumerate() {
-                if std::env::var_os("SHARP_DEBUG_STARTS").is_some() {
-                    if let Some((_, ev, it)) = &r {
-                        eprintln!("start {:24} jacobians {it:4} total {:.6e} cond {:.2}", starts[i].0, ev.total, ev.cond);
-                    }
-                }
                 if let Some((t, ev, it)) = r {
                     if best.as_ref().is_none_or(|b| ev.total < b.2.total) {
                         best = Some((i, t, ev, it));
@@ -403,7 +403,13 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
                 }
             }
             let (i, t, ev, iters) = best.ok_or(FitError::Numerical("every start diverged"))?;
-            notes.push(format!("best of {} starts: {} ({iters} residual evaluations)", starts.len(), starts[i].0));
+            let agree = totals.iter().filter(|&&c| c <= ev.total * (1.0 + 1e-6)).count();
+            notes.push(format!(
+                "best of {} starts: {} ({iters} Jacobians); {agree} of {} starts reached this minimum to 1e-6",
+                starts.len(),
+                starts[i].0,
+                totals.len()
+            ));
             if ev.cond > opts.max_cond * 1.05 {
                 return Err(FitError::IllConditioned { cond: ev.cond, max_cond: opts.max_cond });
             }

@@ -49,7 +49,7 @@ fn fit_writes_a_bundle_and_a_json_report_with_every_baseline() {
     assert_eq!(light["sharp"]["one_bounce"]["count"], 24);
     // 24 materials have 300 unordered pairs, more than the 200 asked for: a sample of 200.
     assert_eq!(light["sharp"]["two_bounce"]["count"], 200);
-    for b in ["rgb", "pca", "full", "drew-finlayson"] {
+    for b in ["rgb", "pca", "pca-light-matrix", "full", "drew-finlayson"] {
         assert!(light["baselines"][b]["one_bounce"]["p99"].is_number(), "baseline {b} missing: {light}");
     }
     // m = n is exact, and RGB is exact for one bounce under D65 (albedo is defined under D65).

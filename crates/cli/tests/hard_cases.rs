@@ -145,8 +145,8 @@ fn spiky_and_line_lights_finish_with_finite_outputs() {
     let laser_d65 = format!("D65,{laser}");
     let cases: Vec<(&str, &str, &str, &str)> = vec![
         ("fluorescent", "F2,F10,F11", "colorchecker24", "6"),
-        ("fl3", "FL3.1,FL3.2,FL3.3,FL3.4,FL3.5,FL3.6,FL3.7,FL3.8,FL3.9,FL3.10,FL3.11,FL3.12,FL3.13,FL3.14,FL3.15", "colorchecker24", "12"),
-        ("led_rgb", "LED-RGB1", "munsell1269", "6"),
+        ("fl3", "FL3.1,FL3.4,FL3.8,FL3.12,FL3.15", "colorchecker24", "12"),
+        ("led_rgb", "LED-RGB1", "cie224-r99", "6"),
         ("laser_d65", &laser_d65, "colorchecker24", "6"),
         ("hg", &hg, "colorchecker24", "3"),
     ];

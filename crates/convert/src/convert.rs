@@ -5,7 +5,8 @@ use crate::entry::{Entry, Role};
 use crate::estimate::{bundle_lights, bundle_materials, light_estimate, material_estimate, Partners};
 use crate::manifest::{sha256_file, BundleRef, InputRef, Manifest};
 use crate::projector::Projector;
-use crate::resolve::resolve;
+use crate::resolve::{resolve, Resolved};
+use crate::rgb::{parse_rgb, RgbEncoding};
 use crate::table::{encode, TableFormat, TextureRecord};
 use crate::ConvertError;
 use sharp_bundle::Bundle;
@@ -25,6 +26,10 @@ pub struct ConvertRequest {
     pub format: TableFormat,
     /// Turn every warning (including "outside the fit") into an error.
     pub strict: bool,
+    /// RGB albedo colours `r,g,b`, upsampled to reflectances (Jakob-Hanika, sRGB).
+    pub rgb: Vec<String>,
+    /// Encoding of every RGB input; required when there is one.
+    pub rgb_encoding: Option<RgbEncoding>,
 }
 
 /// The result: bytes to write, and warnings to print.
@@ -49,6 +54,9 @@ impl ConvertRequest {
         for s in &self.lights {
             inputs.push(InputRef::new("light", s)?);
         }
+        for s in &self.rgb {
+            inputs.push(InputRef { role: "rgb".into(), spec: s.clone(), sha256: None });
+        }
         Ok(Manifest {
             tool: "sharp convert".into(),
             tool_version: env!("CARGO_PKG_VERSION").into(),
@@ -60,7 +68,12 @@ impl ConvertRequest {
                 grid: bundle.grid().to_string(),
             },
             inputs,
-            options: vec![format!("format={}", self.format.name()), format!("strict={}", self.strict)],
+            options: vec![
+                format!("format={}", self.format.name()),
+                format!("strict={}", self.strict),
+                format!("rgb_encoding={}", self.rgb_encoding.map(|e| e.name()).unwrap_or("none")),
+                format!("rgb_upsampling=jakob-hanika-2019 srgb-linear {}^3", sharp_upsample::BUNDLED_RESOLUTION),
+            ],
         })
     }
 }
@@ -86,9 +99,21 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
     let mut light_partners: Option<Partners> = None;
     let mut material_partners: Option<Partners> = None;
 
-    for (role, specs) in [(Role::Light, &request.lights), (Role::Material, &request.materials)] {
-        for spec in specs.iter() {
-            for r in resolve(bundle, role, spec, request.strict, &mut warnings)? {
+    // Every input resolved first (in command-line order: lights, materials, RGB colours).
+    let mut inputs: Vec<(Role, String, Vec<Resolved>)> = Vec::new();
+    for spec in &request.lights {
+        inputs.push((Role::Light, spec.clone(), resolve(bundle, Role::Light, spec, request.strict, &mut warnings)?));
+    }
+    for spec in &request.materials {
+        inputs.push((Role::Material, spec.clone(), resolve(bundle, Role::Material, spec, request.strict, &mut warnings)?));
+    }
+    for (spec, r) in request.rgb.iter().zip(upsample_rgb(bundle, request, &mut warnings)?) {
+        inputs.push((Role::Material, spec.clone(), vec![r]));
+    }
+    for (role, spec, resolved) in inputs {
+        let spec = &spec;
+        {
+            for r in resolved {
                 if let Some(first) = seen.insert((role, r.name.clone()), r.source.clone()) {
                     return Err(ConvertError::DuplicateName { role: role.name(), name: r.name, first, second: r.source });
                 }
@@ -162,6 +187,37 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
     let textures: Vec<TextureRecord> = Vec::new();
     let table = encode(request.format, &manifest, bundle.m(), &entries, &textures);
     Ok(ConvertOutput { table, textures: Vec::new(), warnings, entries })
+}
+
+/// Upsamples every `--rgb` colour to a reflectance on the bundle grid.
+fn upsample_rgb(bundle: &Bundle, request: &ConvertRequest, warnings: &mut Vec<String>) -> Result<Vec<Resolved>, ConvertError> {
+    if request.rgb.is_empty() {
+        return Ok(Vec::new());
+    }
+    let Some(encoding) = request.rgb_encoding else {
+        return Err(ConvertError::Rgb("RGB inputs need --rgb-encoding linear|srgb (the values alone do not say which)".into()));
+    };
+    let up = sharp_upsample::Upsampler::bundled("srgb-linear").map_err(|e| ConvertError::Rgb(e.to_string()))?;
+    let wl = bundle.grid().wavelengths();
+    let mut out = Vec::new();
+    for spec in &request.rgb {
+        let encoded = parse_rgb(spec)?;
+        let linear = encoded.map(|v| encoding.decode(v));
+        if linear.iter().any(|v| !(0.0..=1.0).contains(v)) {
+            warnings.push(format!("rgb {spec}: linear value {linear:?} is outside [0, 1] and was clamped: a reflectance cannot exceed 1"));
+        }
+        let (poly, residual) = up.reflectance(linear);
+        if residual > 0.05 {
+            warnings.push(format!("rgb {spec}: the upsampled spectrum misses the colour by {residual:.3} ΔE76"));
+        }
+        out.push(Resolved {
+            name: format!("rgb({spec})"),
+            source: format!("rgb:{} {spec}; jakob-hanika c = [{:e}, {:e}, {:e}] over t = (λ - 380 nm) / 400 nm", encoding.name(), poly.c[0], poly.c[1], poly.c[2]),
+            spectrum: Some(poly.sample(&wl)),
+            bundle_coefficients: None,
+        });
+    }
+    Ok(out)
 }
 
 /// The directory textures are written to by default: the table's directory.

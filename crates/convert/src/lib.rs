@@ -19,7 +19,9 @@ mod estimate;
 mod manifest;
 mod projector;
 mod resolve;
+mod rgb;
 pub mod table;
+pub mod texture;
 
 pub use convert::{convert, default_texture_dir, is_up_to_date, ConvertOutput, ConvertRequest};
 pub use entry::{Entry, FitEstimate, Role};
@@ -27,4 +29,5 @@ pub use error::ConvertError;
 pub use estimate::one_bounce_de00;
 pub use manifest::{sha256_hex, BundleRef, InputRef, Manifest};
 pub use projector::Projector;
+pub use rgb::{parse_rgb, RgbEncoding};
 pub use table::{TableFormat, TextureRecord};

@@ -37,7 +37,8 @@ fn label(row: &Row) -> String {
 fn table(section: &LightSection, out: &mut String) {
     let _ = writeln!(
         out,
-        "<table><thead><tr><th>representation</th><th>relative cost</th><th>dE00 median / p99 / max</th>\
+        "<table><thead><tr><th>representation</th><th>relative cost</th><th>render dE00<br>median / p99 / max</th>\
+         <th>one bounce dE00<br>(fit's colour pairs)</th><th>two bounces dE00<br>(fit's colour pairs)</th>\
          <th>cond(T)</th><th>published cost</th><th>published dE00</th></tr></thead><tbody>"
     );
     for row in &section.rows {
@@ -47,10 +48,12 @@ fn table(section: &LightSection, out: &mut String) {
         };
         let _ = writeln!(
             out,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(&label(row)),
             num(row.relative_cost, 2),
             stats(row.de00),
+            stats(row.pairs_one_bounce),
+            stats(row.pairs_two_bounce),
             num(row.cond_t, 1),
             pc,
             pd

@@ -5,9 +5,17 @@
 //! and colour error; [`html::report_html`] and [`plot::write_plot`] turn the resulting
 //! [`model::DemoReport`] into a page a person reads.
 
+pub mod demo;
+pub mod fit_scene;
 pub mod html;
 pub mod model;
 pub mod plot;
 pub mod published;
 
+pub use demo::{default_scene, run_demo, DemoPlan};
 pub use model::{DeStats, DemoReport, LightSection, Published, Row};
+
+/// Why the demo stopped: a sentence naming the step and what went wrong.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct DemoError(pub String);

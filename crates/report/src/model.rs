@@ -38,6 +38,11 @@ pub struct Row {
     pub spp: Option<u32>,
     /// Per-pixel dE00 against the full spectral render (light-source pixels excluded).
     pub de00: Option<DeStats>,
+    /// dE00 on the fit's own colour pairs, one bounce (light x every material), Lab after
+    /// adaptation to D65: the representation's accuracy without render noise or geometry.
+    pub pairs_one_bounce: Option<DeStats>,
+    /// The same on the seeded sample of two-bounce material pairs.
+    pub pairs_two_bounce: Option<DeStats>,
     /// cond(T) of the basis, for sharp and Drew-Finlayson rows.
     pub cond_t: Option<f64>,
     /// The matching published figure, if any.

@@ -12,6 +12,10 @@ fn bounce_arrays(n: usize, albedo: &[Sharp<8>], light: Sharp<8>) -> Sharp<8> {
     let mut beta = Sharp([1.0; 8]);
     for i in 0..n {
         let a = albedo[i % albedo.len()];
+        // Paths are at most a few bounces long: restart so beta never becomes denormal.
+        if i % 6 == 0 {
+            beta = Sharp([1.0; 8]);
+        }
         radiance = radiance + beta * a * light * 0.7;
         beta = beta * a;
     }
@@ -23,6 +27,9 @@ fn bounce_wide(n: usize, albedo: &[f32x8], light: f32x8) -> f32x8 {
     let mut beta = f32x8::ONE;
     for i in 0..n {
         let a = albedo[i % albedo.len()];
+        if i % 6 == 0 {
+            beta = f32x8::ONE;
+        }
         radiance += beta * a * light * f32x8::splat(0.7);
         beta *= a;
     }

@@ -36,6 +36,12 @@ fn data<'a>(s: &'a Setup, max_cond: f64) -> FitData<'a> {
     FitData { q: &s.q, lights: &s.e, materials: &s.s, pairs: s.pairs.clone(), two_bounce_weight: 0.5, max_cond, spectral_weight: None }
 }
 
+/// A smooth positive spectral weight (like an observer's sensitivity).
+fn weighted<'a>(s: &'a Setup, max_cond: f64) -> FitData<'a> {
+    let w = (0..N).map(|i| 0.05 + (-((i as f64 - 15.0) / 7.0).powi(2)).exp()).collect();
+    FitData { spectral_weight: Some(w), ..data(s, max_cond) }
+}
+
 fn box_start(obj: &Objective, q: &DMatrix<f64>) -> DMatrix<f64> {
     scale_columns(obj, &box_directions(q, &equal_bands(q.nrows(), q.ncols()))).unwrap()
 }
@@ -69,7 +75,11 @@ fn check_gradient(obj: &Objective, t: &DMatrix<f64>) {
 #[test]
 fn gradient_matches_finite_differences_one_and_two_bounces_direct_and_reduced() {
     let st = setup(5, 25, &[0, 2], Some(SecondBouncePairs::Sampled(sample_pairs(25, 60, 3))));
-    for (name, obj) in [("direct", direct_objective(&data(&st, 1e6))), ("reduced", reduced_objective(&data(&st, 1e6)))] {
+    for (name, obj) in [
+        ("direct", direct_objective(&data(&st, 1e6))),
+        ("reduced", reduced_objective(&data(&st, 1e6))),
+        ("weighted", reduced_objective(&weighted(&st, 1e6))),
+    ] {
         let t = perturbed(&box_start(&obj, &st.q), 0.05, 1);
         let (ev, _) = obj.evaluate(&t, false).unwrap();
         assert!(ev.two_bounce > 0.0 && ev.penalty == 0.0, "{name}");
@@ -90,8 +100,9 @@ fn gradient_of_the_conditioning_penalty_matches_finite_differences() {
 #[test]
 fn reduced_cost_equals_direct_cost_for_any_t() {
     let st = setup(6, 80, &[0, 1, 2], Some(SecondBouncePairs::Sampled(sample_pairs(80, 500, 9))));
-    let direct = direct_objective(&data(&st, 100.0));
-    let reduced = reduced_objective(&data(&st, 100.0));
+    for make in [data, weighted] {
+    let direct = direct_objective(&make(&st, 100.0));
+    let reduced = reduced_objective(&make(&st, 100.0));
     // 12 virtual materials per light instead of 80; 27 virtual pairs instead of 500
     assert_eq!(reduced.one[0].materials.ncols(), 12);
     if let super::objective::PairInputs::Compressed { ys } = &reduced.two[0].inputs {
@@ -109,6 +120,7 @@ fn reduced_cost_equals_direct_cost_for_any_t() {
         assert!(rel(d.total, r.total) < 1e-9);
         let (gd, gr) = (gd.unwrap(), gr.unwrap());
         assert!((&gd - &gr).norm() < 1e-8 * gd.norm());
+    }
     }
 }
 
@@ -161,7 +173,12 @@ fn reduced_and_direct_reach_the_same_minimum_from_the_same_start() {
 fn jacobian_matches_finite_differences_and_residuals_match_the_cost() {
     let st = setup(4, 20, &[0, 2], Some(SecondBouncePairs::Sampled(sample_pairs(20, 40, 3))));
     for max_cond in [1e6, 1.3] {
-        for obj in [direct_objective(&data(&st, max_cond)), reduced_objective(&data(&st, max_cond))] {
+        for obj in [
+            direct_objective(&data(&st, max_cond)),
+            reduced_objective(&data(&st, max_cond)),
+            direct_objective(&weighted(&st, max_cond)),
+            reduced_objective(&weighted(&st, max_cond)),
+        ] {
             let t = perturbed(&box_start(&obj, &st.q), 0.05, 3);
             let (r, j) = obj.residuals(&t, true).unwrap();
             let j = j.unwrap();
@@ -259,4 +276,35 @@ fn drew_finlayson_directions_maximise_the_energy_in_their_interval() {
     }
     assert!(df_directions(&st.q, &grid, &intervals[..5]).is_err());
     assert!(df_directions(&st.q, &grid, &[(401.0, 402.0); 6]).is_err());
+}
+
+#[test]
+fn spectral_weight_measures_the_weighted_error_of_the_full_spectrum() {
+    // cost with a weight w = sum_ij ||w^1/2 (Q T (u o v) - E o S)||^2 minus the part no T can
+    // change, relative to the weighted target energy: check against brute force in n-space.
+    let st = setup(5, 30, &[0, 1], None);
+    let d = weighted(&st, 1e6);
+    let w = d.spectral_weight.clone().unwrap();
+    let obj = direct_objective(&d);
+    let t = perturbed(&box_start(&obj, &st.q), 0.05, 9);
+    let t2 = perturbed(&t, 0.02, 10);
+    let brute = |t: &DMatrix<f64>| {
+        let p = t.clone().try_inverse().unwrap();
+        let mut total = 0.0;
+        for e in st.e.column_iter() {
+            let u = &p * (st.q.transpose() * e);
+            for s in st.s.column_iter() {
+                let v = &p * (st.q.transpose() * s);
+                let sharp = &st.q * (t * u.component_mul(&v));
+                total += (0..N).map(|i| w[i] * (sharp[i] - e[i] * s[i]).powi(2)).sum::<f64>();
+            }
+        }
+        total
+    };
+    // differences remove the constant (unreachable) part
+    let diff_brute = brute(&t) - brute(&t2);
+    let e1 = obj.evaluate(&t, false).unwrap().0.one_bounce;
+    let e2 = obj.evaluate(&t2, false).unwrap().0.one_bounce;
+    let diff_obj = (e1 - e2) / obj.one_scale;
+    assert!(rel(diff_brute, diff_obj) < 1e-7, "{diff_brute} vs {diff_obj}");
 }

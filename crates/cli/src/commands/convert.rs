@@ -4,7 +4,7 @@
 use crate::output::{warn, write_atomic};
 use anyhow::{bail, Context};
 use sharp_bundle::Bundle;
-use sharp_convert::{convert, is_up_to_date, ConvertRequest, Projector, TableFormat};
+use sharp_convert::{convert, is_up_to_date, ConvertRequest, Projector, RgbEncoding, TableFormat};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -19,6 +19,15 @@ pub enum Format {
     Csv,
 }
 
+/// Encoding of RGB inputs.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum RgbEncodingArg {
+    /// Linear sRGB.
+    Linear,
+    /// sRGB transfer function (8-bit images, colour pickers).
+    Srgb,
+}
+
 /// Arguments of `sharp convert`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -31,6 +40,13 @@ pub struct Args {
     /// Lights: names inside the bundle, spectra files, or library illuminants (D65, F2, ...).
     #[arg(long, num_args = 1..)]
     pub lights: Vec<String>,
+    /// RGB albedo colours "r,g,b" (0..1), upsampled to reflectances by Jakob-Hanika 2019
+    /// (linear sRGB space, D65).
+    #[arg(long, num_args = 1..)]
+    pub rgb: Vec<String>,
+    /// Encoding of RGB inputs (required with any RGB input).
+    #[arg(long, value_enum)]
+    pub rgb_encoding: Option<RgbEncodingArg>,
     /// Output table (written atomically).
     #[arg(long)]
     pub out: PathBuf,
@@ -47,8 +63,8 @@ pub struct Args {
 
 /// Runs `sharp convert`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if args.materials.is_empty() && args.lights.is_empty() {
-        bail!("nothing to convert: give --materials and/or --lights");
+    if args.materials.is_empty() && args.lights.is_empty() && args.rgb.is_empty() {
+        bail!("nothing to convert: give --materials, --lights and/or --rgb");
     }
     let bundle = Bundle::read(&args.bundle).with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
     let request = ConvertRequest {
@@ -61,6 +77,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             Format::Csv => TableFormat::Csv,
         },
         strict: args.strict,
+        rgb: args.rgb,
+        rgb_encoding: args.rgb_encoding.map(|e| match e {
+            RgbEncodingArg::Linear => RgbEncoding::Linear,
+            RgbEncodingArg::Srgb => RgbEncoding::Srgb,
+        }),
     };
     if args.if_changed && args.out.is_file() {
         let manifest = request.manifest(&bundle)?;

@@ -1,0 +1,325 @@
+//! `sharp demo`: the whole pipeline on bundled data. For each light (D65, A, F2 and their
+//! mixture) it fits sharp bases for the textured Cornell box, renders the scene with every
+//! colour carrier on the same paths, measures cost and per-pixel CIEDE2000 against the full
+//! spectral render, and writes bundles, images, `report.json`, `report.html` and the plot.
+
+use crate::fit_scene::{fit_scene, SceneFit};
+use crate::model::{DeStats, DemoReport, LightSection, Row};
+use crate::published::published_for;
+use crate::{html, plot, DemoError};
+use indicatif::{ProgressBar, ProgressStyle};
+use sharp_basis::{ErrorStats, Solver};
+use sharp_colour::{cat_matrix, Cat, Observer, RgbSpace, Xyz};
+use sharp_spectra::Grid;
+use sharp_trace::bench::{bench_render, BenchCase};
+use sharp_trace::compare::{delta_e_2000_map, reference_white, DeStats as TraceStats};
+use sharp_trace::de_map::{de_map_png, nice_scale};
+use sharp_trace::dispatch::{render_carrier, CarrierChoice};
+use sharp_trace::image_out::{exr_bytes, png_bytes_srgb, xyz_to_rgb_image};
+use sharp_trace::integrator::PathSettings;
+use sharp_trace::job::basis_from_bundle;
+use sharp_trace::render::{RenderSettings, XyzImage};
+use sharp_trace::scene_file::{load_scene, LoadOptions};
+use sharp_trace::setup::carrier_inputs;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What a demo run does; [`DemoPlan::full`] and [`DemoPlan::quick`] are the two presets.
+#[derive(Clone, Debug)]
+pub struct DemoPlan {
+    /// Image width and height.
+    pub size: (u32, u32),
+    /// Samples per pixel of the equal-sample renders.
+    pub spp: u32,
+    /// Maximum path depth (Mitsuba convention).
+    pub max_depth: u32,
+    /// Sharp m values fitted and rendered.
+    pub sharp_m: Vec<usize>,
+    /// m values of the Drew-Finlayson baseline.
+    pub drew_finlayson_m: Vec<usize>,
+    /// Scene light choices, in report order.
+    pub lights: Vec<String>,
+    /// Two-bounce pairs of each fit's evaluation.
+    pub two_bounce_pairs: usize,
+    /// Renders per carrier (the fastest counts).
+    pub repeats: u32,
+}
+
+impl DemoPlan {
+    /// The default run: 256 x 256, 32 spp, m = 3..9, a few minutes on two cores.
+    pub fn full() -> Self {
+        DemoPlan {
+            size: (256, 256),
+            spp: 32,
+            max_depth: 6,
+            sharp_m: (3..=9).collect(),
+            drew_finlayson_m: vec![6, 8],
+            lights: ["d65", "a", "f2", "mix"].map(String::from).to_vec(),
+            two_bounce_pairs: 20_000,
+            repeats: 2,
+        }
+    }
+
+    /// `--quick`: 96 x 96, 4 spp, m = 4, 6, 8; under a minute, for CI.
+    pub fn quick() -> Self {
+        DemoPlan {
+            size: (96, 96),
+            spp: 4,
+            sharp_m: vec![4, 6, 8],
+            drew_finlayson_m: vec![6],
+            two_bounce_pairs: 5_000,
+            repeats: 1,
+            ..DemoPlan::full()
+        }
+    }
+}
+
+/// The scene the demo renders: the textured measured Cornell box of `config/scenes/`.
+pub fn default_scene() -> PathBuf {
+    let relative = Path::new("config/scenes/cornell_box_textured.toml");
+    if relative.exists() {
+        return relative.to_path_buf();
+    }
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(relative)
+}
+
+fn stats_of(e: &ErrorStats) -> DeStats {
+    DeStats { median: e.median, p99: e.p99, max: e.max }
+}
+
+fn trace_stats(s: TraceStats) -> DeStats {
+    DeStats { median: s.median, p99: s.p99, max: s.max }
+}
+
+/// Per-pixel dE00 with Lab after Bradford adaptation from the scene light's white to D65.
+fn d65_adapted_de(reference: &XyzImage, test: &XyzImage, light_white: Xyz) -> Vec<Option<f64>> {
+    let d65 = Xyz::new(0.95047 * light_white.y, light_white.y, 1.08883 * light_white.y);
+    let cat = cat_matrix(Cat::Bradford, light_white, d65);
+    let adapt = |px: &[[f32; 3]]| -> Vec<[f32; 3]> {
+        px.iter()
+            .map(|p| {
+                let v = cat * nalgebra::Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+                [v[0] as f32, v[1] as f32, v[2] as f32]
+            })
+            .collect()
+    };
+    let mut r = reference.clone();
+    r.pixels = adapt(&reference.pixels);
+    delta_e_2000_map(&r, &adapt(&test.pixels), d65)
+}
+
+struct Case {
+    row: Row,
+    choice: CarrierChoice,
+    basis: Option<SceneFit>,
+}
+
+fn new_row(light: &str, representation: &str, m: Option<usize>) -> Row {
+    Row {
+        representation: representation.to_string(),
+        m,
+        relative_cost: None,
+        seconds: None,
+        spp: None,
+        de00: None,
+        pairs_one_bounce: None,
+        pairs_two_bounce: None,
+        cond_t: None,
+        published: published_for(light, representation, m),
+        image: None,
+        de_map: None,
+    }
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<(), DemoError> {
+    sharp_bundle::write_atomic(path, bytes).map_err(|e| DemoError(format!("{}: {e}", path.display())))
+}
+
+/// Runs the demo into `out_dir` and returns what it measured (also written as report.json).
+pub fn run_demo(out_dir: &Path, scene: &Path, plan: &DemoPlan, quick: bool) -> Result<DemoReport, DemoError> {
+    let started = Instant::now();
+    for sub in ["bundles", "renders", "maps"] {
+        std::fs::create_dir_all(out_dir.join(sub))
+            .map_err(|e| DemoError(format!("{}: cannot create directory: {e}", out_dir.join(sub).display())))?;
+    }
+    let grid = Grid::default();
+    let observer = Observer::cie1931_2(&grid);
+    let space = RgbSpace::srgb();
+    let settings = RenderSettings {
+        width: plan.size.0,
+        height: plan.size.1,
+        spp: plan.spp,
+        seed: 1,
+        path: PathSettings { max_depth: plan.max_depth, ..PathSettings::default() },
+        progress: false,
+    };
+    let fits_per_light = plan.sharp_m.len() + plan.drew_finlayson_m.len();
+    let renders_per_light = (fits_per_light + 3) * plan.repeats as usize + 1;
+    let bar = ProgressBar::new((plan.lights.len() * (fits_per_light + renders_per_light)) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let mut sections = Vec::new();
+    let mut bundles = Vec::new();
+    let mut notes = Vec::new();
+    let mut scene_name = String::new();
+    for light in &plan.lights {
+        let opts = LoadOptions { grid, light: Some(light.clone()), observer: observer.name.clone() };
+        let loaded = load_scene(scene, &opts).map_err(|e| DemoError(e.to_string()))?;
+        scene_name = loaded.name.clone();
+        let label = if light == "mix" { "mix".to_string() } else { light.to_uppercase() };
+        let mut cases = vec![Case { row: new_row(&label, "rgb", None), choice: CarrierChoice::Rgb, basis: None }];
+        let fits = plan
+            .sharp_m
+            .iter()
+            .map(|&m| ("sharp", m, Solver::Reduced))
+            .chain(plan.drew_finlayson_m.iter().map(|&m| ("drew-finlayson", m, Solver::DrewFinlayson)));
+        for (representation, m, solver) in fits {
+            bar.set_message(format!("{label}: fitting {representation} m = {m}"));
+            let fit = fit_scene(&loaded, &observer, m, solver, plan.two_bounce_pairs)?;
+            let file = format!("bundles/{light}_{}{m}.sharp", if solver == Solver::Reduced { "m" } else { "df_m" });
+            fit.bundle.write_atomic(&out_dir.join(&file)).map_err(|e| DemoError(e.to_string()))?;
+            bundles.push(file);
+            let mut row = new_row(&label, representation, Some(m));
+            row.cond_t = Some(fit.outcome.cond_t);
+            let errors = &fit.errors[0];
+            row.pairs_one_bounce = Some(stats_of(&errors.sharp.one_bounce));
+            row.pairs_two_bounce = errors.sharp.two_bounce.as_ref().map(stats_of);
+            if representation == "sharp" {
+                // The baselines evaluated on the same pairs as this fit.
+                if cases[0].row.pairs_one_bounce.is_none()
+                    && let Some(rgb) = errors.baselines.get("rgb")
+                {
+                    cases[0].row.pairs_one_bounce = Some(stats_of(&rgb.one_bounce));
+                    cases[0].row.pairs_two_bounce = rgb.two_bounce.as_ref().map(stats_of);
+                }
+                if let Some(pca) = errors.baselines.get("pca") {
+                    let mut p = new_row(&label, "pca", Some(m));
+                    p.pairs_one_bounce = Some(stats_of(&pca.one_bounce));
+                    p.pairs_two_bounce = pca.two_bounce.as_ref().map(stats_of);
+                    cases.push(Case { row: p, choice: CarrierChoice::Rgb, basis: None });
+                }
+            }
+            cases.push(Case { row, choice: CarrierChoice::Sharp(m), basis: Some(fit) });
+            bar.inc(1);
+        }
+        // Rendered cases: RGB, every fitted basis, spectral (the reference), hero.
+        let plain = carrier_inputs(&loaded, &grid, &observer, &space, None).map_err(|e| DemoError(e.to_string()))?;
+        let mut bench_cases = vec![BenchCase { choice: CarrierChoice::Rgb, inputs: plain.clone() }];
+        let mut bench_index = vec![Some(0)];
+        for case in cases.iter().skip(1) {
+            match &case.basis {
+                Some(fit) => {
+                    let b = basis_from_bundle(&fit.bundle);
+                    let inputs = carrier_inputs(&loaded, &grid, &observer, &space, Some(&b)).map_err(|e| DemoError(e.to_string()))?;
+                    bench_index.push(Some(bench_cases.len()));
+                    bench_cases.push(BenchCase { choice: case.choice, inputs });
+                }
+                None => bench_index.push(None),
+            }
+        }
+        let spectral_at = bench_cases.len();
+        bench_cases.push(BenchCase { choice: CarrierChoice::Spectral, inputs: plain.clone() });
+        bench_cases.push(BenchCase { choice: CarrierChoice::Hero, inputs: plain.clone() });
+        cases.push(Case { row: new_row(&label, "spectral", Some(grid.len())), choice: CarrierChoice::Spectral, basis: None });
+        bench_index.push(Some(spectral_at));
+        let light_xyz = observer.light_to_xyz(&loaded.light.values).to_array();
+        let report = bench_render(&loaded.name, &loaded.scene, &bench_cases, &settings, plan.repeats, light_xyz, |l, _| {
+            bar.set_message(format!("{label}: rendered {l}"));
+            bar.inc(1);
+        })
+        .map_err(|e| DemoError(e.to_string()))?;
+        let rgb_seconds = report.carriers[0].seconds;
+        let reference = report.carriers[spectral_at].image.clone().ok_or_else(|| DemoError("no spectral image".into()))?;
+        let white = reference_white(&reference, light_xyz);
+
+        // Hero wavelengths at equal time: as many samples as fit in the time of sharp at the
+        // largest m rendered (about the RGB time).
+        let hero_at = spectral_at + 1;
+        let target = bench_cases
+            .iter()
+            .zip(&report.carriers)
+            .filter(|(c, _)| matches!(c.choice, CarrierChoice::Sharp(_)))
+            .map(|(_, r)| r.seconds)
+            .last()
+            .unwrap_or(rgb_seconds);
+        let hero_spp = ((plan.spp as f64 * target / report.carriers[hero_at].seconds).round() as u32).max(1);
+        bar.set_message(format!("{label}: hero at equal time ({hero_spp} spp)"));
+        let hero = render_carrier(CarrierChoice::Hero, &loaded.scene, &plain, &RenderSettings { spp: hero_spp, ..settings.clone() })
+            .map_err(|e| DemoError(e.to_string()))?;
+        bar.inc(1);
+        let mut hero_row = new_row(&label, "hero", None);
+        hero_row.spp = Some(hero_spp);
+        hero_row.seconds = Some(hero.seconds);
+        hero_row.relative_cost = Some(hero.seconds / rgb_seconds);
+        let mut images: Vec<(Row, XyzImage)> = Vec::new();
+        for (case, index) in cases.into_iter().zip(bench_index) {
+            let mut row = case.row;
+            match index {
+                Some(i) => {
+                    let r = &report.carriers[i];
+                    row.seconds = Some(r.seconds);
+                    row.relative_cost = Some(r.seconds / rgb_seconds);
+                    row.spp = Some(plan.spp);
+                    let image = r.image.clone().ok_or_else(|| DemoError("a render kept no image".into()))?;
+                    images.push((row, image));
+                }
+                None => images.push((row, XyzImage { pixels: Vec::new(), ..reference.clone() })),
+            }
+        }
+        images.push((hero_row, hero.image));
+        let mut rows = Vec::new();
+        for (mut row, image) in images {
+            if !image.pixels.is_empty() {
+                let de = d65_adapted_de(&reference, &image, white);
+                row.de00 = Some(trace_stats(TraceStats::of(&de)));
+                let stem = match row.m {
+                    Some(m) if row.representation != "spectral" => format!("{light}_{}_m{m}", row.representation),
+                    _ => format!("{light}_{}", row.representation),
+                };
+                let (rgb, _) = xyz_to_rgb_image(&image, &space);
+                write(&out_dir.join(format!("renders/{stem}.exr")), &exr_bytes(&rgb).map_err(|e| DemoError(e.to_string()))?)?;
+                write(&out_dir.join(format!("renders/{stem}.png")), &png_bytes_srgb(&rgb, 0.0).map_err(|e| DemoError(e.to_string()))?)?;
+                row.image = Some(format!("renders/{stem}.png"));
+                if row.representation != "spectral" {
+                    let scale = nice_scale(row.de00.map_or(1.0, |d| d.p99).max(0.5));
+                    let png = de_map_png(image.width, image.height, &de, scale).map_err(|e| DemoError(e.to_string()))?;
+                    write(&out_dir.join(format!("maps/{stem}.png")), &png)?;
+                    row.de_map = Some(format!("maps/{stem}.png"));
+                }
+            }
+            rows.push(row);
+        }
+        sections.push(LightSection { light: label, rows });
+    }
+    bar.finish_and_clear();
+    notes.push(
+        "PCA rows (Peercy 1993, m x m light matrices) are evaluated on the fit's colour pairs only: the path tracer has no m x m matrix carrier.".into(),
+    );
+    notes.push(format!(
+        "Hero-wavelength rows render as many samples as fit in the time of the sharp render at m = {}; their error is mostly noise.",
+        plan.sharp_m.last().copied().unwrap_or(0)
+    ));
+    let mut report = DemoReport {
+        tool_version: format!("sharp {}", env!("CARGO_PKG_VERSION")),
+        quick,
+        scene: scene_name,
+        size: [plan.size.0, plan.size.1],
+        spp: plan.spp,
+        max_depth: plan.max_depth,
+        lab_reference: "after Bradford adaptation to D65".into(),
+        lights: sections,
+        plot_svg: "plot.svg".into(),
+        plot_png: "plot.png".into(),
+        bundles,
+        seconds_total: 0.0,
+        notes,
+    };
+    plot::write_plot(&report, &out_dir.join("plot.svg"), &out_dir.join("plot.png")).map_err(|e| DemoError(e.to_string()))?;
+    report.seconds_total = started.elapsed().as_secs_f64();
+    let json = serde_json::to_string_pretty(&report).map_err(|e| DemoError(e.to_string()))?;
+    write(&out_dir.join("report.json"), format!("{json}\n").as_bytes())?;
+    write(&out_dir.join("report.html"), html::report_html(&report).as_bytes())?;
+    Ok(report)
+}
