@@ -74,10 +74,10 @@ fn main() {
     let bounces: u8 = get("--bounces", "2").parse().unwrap();
     let max_cond: f64 = get("--max-cond", "100").parse().unwrap();
     let scenes = get("--scenes", "D65,A,F2,joint");
-    let spectral = if get("--spectral", "uniform") == "observer" {
-        sharp_basis::SpectralWeighting::Observer
-    } else {
-        sharp_basis::SpectralWeighting::Uniform
+    let spectral = match get("--spectral", "default").as_str() {
+        "observer" => sharp_basis::SpectralWeighting::Observer,
+        "uniform" => sharp_basis::SpectralWeighting::Uniform,
+        _ => FitOptions::default().spectral_weighting,
     };
     let dir = get("--data", "library");
     let grid = Grid::new(400.0, 700.0, 5.0).unwrap();

@@ -73,6 +73,8 @@ impl FromStr for LabReference {
 }
 
 /// A representation to evaluate beside the sharp basis, on the same colour pairs.
+// A handful of these exist per evaluation, so the inline SharpBasis costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 pub enum Baseline {
     /// `rgb`: the renderer convention of `sharp_colour::renderer_rgb` in linear sRGB.

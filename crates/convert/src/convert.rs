@@ -8,6 +8,7 @@ use crate::projector::Projector;
 use crate::resolve::{resolve, Resolved};
 use crate::rgb::{parse_rgb, RgbEncoding};
 use crate::table::{encode, TableFormat, TextureRecord};
+use crate::texture;
 use crate::ConvertError;
 use sharp_bundle::Bundle;
 use std::collections::HashMap;
@@ -30,6 +31,14 @@ pub struct ConvertRequest {
     pub rgb: Vec<String>,
     /// Encoding of every RGB input; required when there is one.
     pub rgb_encoding: Option<RgbEncoding>,
+    /// Multispectral OpenEXR textures (channels named by wavelength, `400nm`, ...).
+    pub spectral_textures: Vec<PathBuf>,
+    /// One multispectral texture given as single-channel images, wavelength in each name.
+    pub spectral_stack: Vec<PathBuf>,
+    /// RGB textures (PNG, OpenEXR), upsampled per pixel like `rgb`.
+    pub rgb_textures: Vec<PathBuf>,
+    /// Directory of the coefficient EXRs (`<stem>.sharp.exr`).
+    pub texture_dir: PathBuf,
 }
 
 /// The result: bytes to write, and warnings to print.
@@ -57,6 +66,11 @@ impl ConvertRequest {
         for s in &self.rgb {
             inputs.push(InputRef { role: "rgb".into(), spec: s.clone(), sha256: None });
         }
+        for (role, paths) in [("spectral-texture", &self.spectral_textures), ("spectral-stack", &self.spectral_stack), ("rgb-texture", &self.rgb_textures)] {
+            for p in paths {
+                inputs.push(InputRef { role: role.into(), spec: p.display().to_string(), sha256: Some(sha256_file(p)?) });
+            }
+        }
         Ok(Manifest {
             tool: "sharp convert".into(),
             tool_version: env!("CARGO_PKG_VERSION").into(),
@@ -73,6 +87,7 @@ impl ConvertRequest {
                 format!("strict={}", self.strict),
                 format!("rgb_encoding={}", self.rgb_encoding.map(|e| e.name()).unwrap_or("none")),
                 format!("rgb_upsampling=jakob-hanika-2019 srgb-linear {}^3", sharp_upsample::BUNDLED_RESOLUTION),
+                format!("texture_dir={}", self.texture_dir.display()),
             ],
         })
     }
@@ -184,9 +199,81 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
     if request.strict && !warnings.is_empty() {
         return Err(ConvertError::Strict(warnings));
     }
-    let textures: Vec<TextureRecord> = Vec::new();
-    let table = encode(request.format, &manifest, bundle.m(), &entries, &textures);
-    Ok(ConvertOutput { table, textures: Vec::new(), warnings, entries })
+    let (records, texture_bytes) = convert_textures(bundle, request, &mut warnings)?;
+    if request.strict && !warnings.is_empty() {
+        return Err(ConvertError::Strict(warnings));
+    }
+    let table = encode(request.format, &manifest, bundle.m(), &entries, &records);
+    Ok(ConvertOutput { table, textures: texture_bytes, warnings, entries })
+}
+
+type Textures = (Vec<TextureRecord>, Vec<(PathBuf, Vec<u8>)>);
+
+/// Output path of a texture: `<texture_dir>/<stem>.sharp.exr`.
+fn texture_output(request: &ConvertRequest, stem: &str) -> PathBuf {
+    request.texture_dir.join(format!("{stem}.sharp.exr"))
+}
+
+fn stem(p: &Path) -> String {
+    p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "texture".into())
+}
+
+/// The name of a stack's output: the common prefix of its file names, without trailing
+/// separators (`wall_400nm.exr`, `wall_410nm.exr` -> `wall`).
+fn stack_stem(paths: &[PathBuf]) -> String {
+    let names: Vec<String> = paths.iter().map(|p| stem(p)).collect();
+    let mut prefix = names[0].clone();
+    for n in &names[1..] {
+        while !n.starts_with(&prefix) {
+            prefix.pop();
+        }
+    }
+    let trimmed = prefix.trim_end_matches(|c: char| c.is_ascii_digit() || "._- ".contains(c));
+    if trimmed.is_empty() { "stack".into() } else { trimmed.to_string() }
+}
+
+fn convert_textures(bundle: &Bundle, request: &ConvertRequest, warnings: &mut Vec<String>) -> Result<Textures, ConvertError> {
+    let mut records = Vec::new();
+    let mut bytes = Vec::new();
+    let mut push = |input: String, out: PathBuf, img: texture::CoefficientImage, records: &mut Vec<TextureRecord>| -> Result<(), ConvertError> {
+        let b = texture::encode_coefficient_exr(&img).map_err(|m| ConvertError::Texture { path: out.clone(), message: m })?;
+        records.push(TextureRecord { input, output: out.display().to_string(), width: img.width, height: img.height });
+        bytes.push((out, b));
+        Ok(())
+    };
+    for p in &request.spectral_textures {
+        let img = texture::read_spectral_exr(p, warnings)?;
+        let c = texture::spectral_to_coefficients(p, &img, bundle, request.strict, warnings)?;
+        push(p.display().to_string(), texture_output(request, &stem(p)), c, &mut records)?;
+    }
+    if !request.spectral_stack.is_empty() {
+        let img = texture::read_spectral_stack(&request.spectral_stack)?;
+        let first = &request.spectral_stack[0];
+        let c = texture::spectral_to_coefficients(first, &img, bundle, request.strict, warnings)?;
+        let input = request.spectral_stack.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" ");
+        push(input, texture_output(request, &stack_stem(&request.spectral_stack)), c, &mut records)?;
+    }
+    if !request.rgb_textures.is_empty() {
+        let Some(encoding) = request.rgb_encoding else {
+            return Err(ConvertError::Rgb("RGB textures need --rgb-encoding linear|srgb (the file alone does not say which)".into()));
+        };
+        let up = sharp_upsample::Upsampler::bundled("srgb-linear").map_err(|e| ConvertError::Rgb(e.to_string()))?;
+        for p in &request.rgb_textures {
+            let (w, h, rgb) = texture::read_rgb_texture(p, encoding)?;
+            let (c, clamped) = texture::rgb_to_coefficients(p, w, h, &rgb, &up, bundle)?;
+            if clamped > 0 {
+                warnings.push(format!("{}: {clamped} pixel(s) outside [0, 1] after decoding were clamped (a reflectance cannot exceed 1)", p.display()));
+            }
+            push(p.display().to_string(), texture_output(request, &stem(p)), c, &mut records)?;
+        }
+    }
+    let mut seen = std::collections::HashSet::new();
+    for r in &records {
+        if !seen.insert(r.output.clone()) {
+            return Err(ConvertError::Texture { path: PathBuf::from(&r.output), message: "two input textures would write the same output".into() });
+        }
+    }
+    Ok((records, bytes))
 }
 
 /// Upsamples every `--rgb` colour to a reflectance on the bundle grid.

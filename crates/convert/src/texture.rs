@@ -9,7 +9,7 @@
 
 use crate::rgb::RgbEncoding;
 use crate::ConvertError;
-use exr::prelude::*;
+use exr::prelude::{read_first_flat_layer_from_file, AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, SmallVec, WritableImage};
 use sharp_bundle::Bundle;
 use sharp_spectra::resample::{to_grid, ResampleOptions};
 use sharp_spectra::TabulatedSpectrum;

@@ -28,13 +28,17 @@ fn register_font() {
     });
 }
 
+/// Lowest p99 the log axis shows.
+const Y_FLOOR: f64 = 0.01;
+
 const COLOURS: [RGBColor; 4] =
     [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
 
 fn point(row: &Row) -> Option<(f64, f64)> {
     let cost = row.relative_cost?;
     let p99 = row.de00?.p99;
-    (cost.is_finite() && p99.is_finite()).then_some((cost, p99))
+    // Log axis: an exact result (the spectral reference itself) sits on the floor.
+    (cost.is_finite() && p99.is_finite()).then_some((cost, p99.max(Y_FLOOR)))
 }
 
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, report: &DemoReport) -> Result<(), String>
@@ -45,18 +49,19 @@ where
     let all: Vec<(f64, f64)> =
         report.lights.iter().flat_map(|l| l.rows.iter().filter_map(point)).collect();
     let x_max = all.iter().map(|p| p.0).fold(1.5, f64::max) * 1.1;
-    let y_max = all.iter().map(|p| p.1).fold(1.0, f64::max) * 1.1;
+    let y_max = all.iter().map(|p| p.1).fold(1.0, f64::max) * 1.5;
     let mut chart = ChartBuilder::on(&root)
         .caption("p99 dE00 against render cost", ("sans-serif", 22))
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(55)
-        .build_cartesian_2d(0.8f64..x_max, 0f64..y_max)
+        .build_cartesian_2d(0.0f64..x_max, (Y_FLOOR..y_max).log_scale())
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
         .x_desc("render time relative to RGB")
-        .y_desc("p99 dE00 vs full spectral")
+        .y_desc("p99 dE00 vs full spectral (log)")
+        .y_label_formatter(&|v| if *v >= 1.0 { format!("{v:.0}") } else { format!("{v}") })
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(|e| e.to_string())?;
