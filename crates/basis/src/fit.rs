@@ -256,6 +256,9 @@ pub enum FitError {
 /// Largest q^2 the direct solver enumerates when asked for all second-bounce pairs.
 pub const DIRECT_MAX_PAIRS: usize = 250_000;
 
+/// Largest Jacobian (entries) the direct solver builds: 40 M doubles = 320 MB.
+pub const DIRECT_MAX_JACOBIAN: usize = 40_000_000;
+
 /// Fit a sharp basis of `m` vectors to `lights` x `materials` (both on the same grid).
 pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: &FitOptions) -> Result<FitOutcome, FitError> {
     validate(lights, materials, opts)?;
@@ -331,6 +334,15 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
         max_cond: opts.max_cond,
         spectral_weight: spectral_weight.clone(),
     };
+    if opts.solver == Solver::Direct {
+        let rows = m * (p * qn + data.pairs.as_ref().map_or(0, |(l, _)| p * l.ncols()));
+        if rows.saturating_mul(m * m) > DIRECT_MAX_JACOBIAN {
+            return Err(FitError::InvalidOption(format!(
+                "the direct solver would need a {rows} x {} Jacobian (limit {DIRECT_MAX_JACOBIAN} entries): use the reduced solver (same minimum) or fewer second-bounce pairs",
+                m * m
+            )));
+        }
+    }
     let objective = match opts.solver {
         Solver::Direct => direct_objective(&data),
         _ => reduced_objective(&data),
@@ -502,7 +514,10 @@ fn validate(lights: &SpectrumSet, materials: &SpectrumSet, opts: &FitOptions) ->
         }
     }
     for s in &lights.spectra {
-        if let Some(i) = s.values.iter().position(|&v| v < 0.0) {
+        // small negatives are interpolation ringing next to spikes (Sprague); a light that
+        // goes below -1 % of its peak is wrong data
+        let floor = -0.01 * s.values.iter().cloned().fold(0.0, f64::max);
+        if let Some(i) = s.values.iter().position(|&v| v < floor) {
             return Err(FitError::NegativeLight { name: s.name.clone(), wavelength_nm: grid.wavelength(i), value: s.values[i] });
         }
         if s.values.iter().all(|&v| v == 0.0) {
@@ -624,6 +639,10 @@ mod tests {
         let mut neg = l.clone();
         neg.spectra[1].values[0] = -1.0;
         assert!(matches!(fit_basis(&neg, &s, 4, &o), Err(FitError::NegativeLight { .. })));
+        neg.spectra[1].values[0] = -1e-4; // interpolation ringing is tolerated
+        assert!(fit_basis(&neg, &s, 3, &FitOptions { random_starts: 0, ..o.clone() }).is_ok());
+        let huge = FitOptions { solver: Solver::Direct, second_bounce_pairs: 100_000, ..o.clone() };
+        assert!(matches!(fit_basis(&l, &s, 6, &huge), Err(FitError::InvalidOption(ref msg)) if msg.contains("Jacobian")));
         let mut dark = l.clone();
         dark.spectra[0].values.iter_mut().for_each(|v| *v = 0.0);
         assert!(matches!(fit_basis(&dark, &s, 4, &o), Err(FitError::DarkLight { .. })));

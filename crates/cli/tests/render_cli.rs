@@ -105,7 +105,7 @@ fn render_with_a_fitted_bundle_and_coverage_warning() {
 fn bad_scene_files_fail_with_location_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.toml");
-    std::fs::write(&bad, "obj = \"x.obj\"\n[camera]\nposition = [1, 2\n").unwrap();
+    std::fs::write(&bad, "obj = \"x.obj\"\n[camera]\nposition = [1, 2, oops]\n").unwrap();
     let out = dir.path().join("o.exr");
     let o = sharp(&["render", s(&bad), "--carrier", "rgb", "--out", s(&out)]);
     assert!(!o.status.success());

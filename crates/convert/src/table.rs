@@ -172,3 +172,12 @@ pub fn read_manifest(bytes: &[u8]) -> Option<Manifest> {
     let v: serde_json::Value = serde_json::from_str(text).ok()?;
     serde_json::from_value(v.get("manifest")?.clone()).ok()
 }
+
+/// True when every coefficient texture a JSON table lists exists (CSV and binary tables list
+/// no texture paths in a machine-readable form, so for them this is true).
+pub fn texture_outputs_exist(bytes: &[u8]) -> bool {
+    let Ok(v) = serde_json::from_slice::<serde_json::Value>(bytes) else { return true };
+    v.get("textures").and_then(|t| t.as_array()).map_or(true, |t| {
+        t.iter().all(|r| r.get("output").and_then(|o| o.as_str()).is_some_and(|o| std::path::Path::new(o).is_file()))
+    })
+}

@@ -47,6 +47,19 @@ pub struct Args {
     /// Encoding of RGB inputs (required with any RGB input).
     #[arg(long, value_enum)]
     pub rgb_encoding: Option<RgbEncodingArg>,
+    /// Multispectral OpenEXR textures (channels named by wavelength: `400nm`, `405nm`, ...).
+    #[arg(long, num_args = 1..)]
+    pub spectral_texture: Vec<PathBuf>,
+    /// One multispectral texture as single-channel images (EXR or grey PNG), the wavelength
+    /// in each file name (`wall_400nm.exr`).
+    #[arg(long, num_args = 1..)]
+    pub spectral_stack: Vec<PathBuf>,
+    /// RGB textures (PNG, OpenEXR with R, G, B), upsampled per pixel like --rgb.
+    #[arg(long, num_args = 1..)]
+    pub rgb_texture: Vec<PathBuf>,
+    /// Directory of the coefficient textures `<stem>.sharp.exr` [default: OUT's directory].
+    #[arg(long)]
+    pub texture_dir: Option<PathBuf>,
     /// Output table (written atomically).
     #[arg(long)]
     pub out: PathBuf,
@@ -63,8 +76,14 @@ pub struct Args {
 
 /// Runs `sharp convert`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if args.materials.is_empty() && args.lights.is_empty() && args.rgb.is_empty() {
-        bail!("nothing to convert: give --materials, --lights and/or --rgb");
+    if args.materials.is_empty()
+        && args.lights.is_empty()
+        && args.rgb.is_empty()
+        && args.spectral_texture.is_empty()
+        && args.spectral_stack.is_empty()
+        && args.rgb_texture.is_empty()
+    {
+        bail!("nothing to convert: give --materials, --lights, --rgb or a texture");
     }
     let bundle = Bundle::read(&args.bundle).with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
     let request = ConvertRequest {
@@ -82,11 +101,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             RgbEncodingArg::Linear => RgbEncoding::Linear,
             RgbEncodingArg::Srgb => RgbEncoding::Srgb,
         }),
+        texture_dir: args.texture_dir.clone().unwrap_or_else(|| sharp_convert::default_texture_dir(&args.out)),
+        spectral_textures: args.spectral_texture,
+        spectral_stack: args.spectral_stack,
+        rgb_textures: args.rgb_texture,
     };
     if args.if_changed && args.out.is_file() {
         let manifest = request.manifest(&bundle)?;
         let existing = std::fs::read(&args.out).with_context(|| format!("{}: cannot read", args.out.display()))?;
-        if is_up_to_date(&existing, &manifest) {
+        if is_up_to_date(&existing, &manifest) && sharp_convert::table::texture_outputs_exist(&existing) {
             eprintln!("up to date: {}", args.out.display());
             return Ok(ExitCode::SUCCESS);
         }
