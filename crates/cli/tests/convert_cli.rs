@@ -181,3 +181,143 @@ fn bad_inputs_fail_clearly_and_write_nothing() {
     let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp")).collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
+
+mod textures {
+    use super::*;
+    use exr::prelude::{read_first_flat_layer_from_file, AnyChannel, AnyChannels, FlatSamples, Image, SmallVec, WritableImage};
+
+    fn write_exr(path: &Path, w: usize, h: usize, channels: Vec<(String, Vec<f32>)>) {
+        let list: Vec<AnyChannel<FlatSamples>> = channels.into_iter().map(|(n, v)| AnyChannel::new(n.as_str(), FlatSamples::F32(v))).collect();
+        Image::from_channels((w, h), AnyChannels::sort(SmallVec::from_vec(list))).write().to_file(path).unwrap();
+    }
+
+    /// `sharp.j` channels of a coefficient EXR, pixel-major.
+    fn read_coefficients(path: &Path, m: usize) -> (usize, Vec<Vec<f32>>) {
+        let img = read_first_flat_layer_from_file(path).unwrap();
+        let l = &img.layer_data;
+        let count = l.size.width() * l.size.height();
+        let mut px = vec![vec![0.0f32; m]; count];
+        assert_eq!(l.channel_data.list.len(), m, "m channels");
+        for j in 0..m {
+            let ch = l.channel_data.list.iter().find(|c| c.name.to_string() == format!("sharp.{j}")).expect("sharp.j channel");
+            for (p, v) in ch.sample_data.values_as_f32().enumerate() {
+                px[p][j] = v;
+            }
+        }
+        (l.size.width(), px)
+    }
+
+    #[test]
+    fn multispectral_exr_and_stack_become_coefficient_exrs() {
+        let dir = tempfile::tempdir().unwrap();
+        let b = fitted_bundle(dir.path());
+        let inspect: serde_json::Value = serde_json::from_slice(&sharp(&["inspect", b.to_str().unwrap(), "--json"]).stdout).unwrap();
+        let m = inspect["m"].as_u64().unwrap() as usize;
+        let grid = sharp_spectra::Grid::default();
+        let cc = sharp_spectra::library::reflectances("colorchecker24", &grid).unwrap();
+        // 6 x 4 texture, pixel i = ColorChecker patch i, one channel per bundle-grid wavelength.
+        let exr_path = dir.path().join("checker.exr");
+        let channels = (0..grid.len())
+            .map(|k| (format!("{}nm", grid.wavelength(k)), cc.spectra.iter().map(|s| s.values[k] as f32).collect()))
+            .collect();
+        write_exr(&exr_path, 6, 4, channels);
+        let out = dir.path().join("t.json");
+        ok(&sharp(&["convert", b.to_str().unwrap(), "--spectral-texture", exr_path.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+        let (w, px) = read_coefficients(&dir.path().join("checker.sharp.exr"), m);
+        assert_eq!(w, 6);
+        let mut worst = 0.0f64;
+        for (i, s) in cc.spectra.iter().enumerate() {
+            let want = inspect["materials"][s.name.as_str()].as_array().unwrap();
+            for j in 0..m {
+                let wv = want[j].as_f64().unwrap();
+                // The texture holds f32 reflectances: compare to f32 precision of the inputs.
+                worst = worst.max((px[i][j] as f64 - wv).abs() / wv.abs().max(1.0));
+            }
+        }
+        println!("spectral EXR vs bundle coefficients: max relative difference {worst:.2e}");
+        assert!(worst < 1e-5, "{worst}");
+        assert_eq!(json(&out)["textures"][0]["width"], 6);
+
+        // The same reflectances at 10 nm as a stack of single-channel EXRs, against the same
+        // spectra converted from a 10 nm CSV (same resampling path as any measured file).
+        let mut stack = Vec::new();
+        let mut csv = String::from("wavelength_nm");
+        for s in &cc.spectra[..4] {
+            csv.push_str(&format!(",{}", s.name));
+        }
+        csv.push('\n');
+        for k in (0..grid.len()).step_by(2) {
+            let nm = grid.wavelength(k);
+            let p = dir.path().join(format!("wall_{nm}nm.exr"));
+            write_exr(&p, 2, 2, vec![("Y".into(), cc.spectra[..4].iter().map(|s| s.values[k] as f32).collect())]);
+            stack.push(p.to_str().unwrap().to_string());
+            csv.push_str(&format!("{nm}"));
+            for s in &cc.spectra[..4] {
+                csv.push_str(&format!(",{}", s.values[k] as f32));
+            }
+            csv.push('\n');
+        }
+        let csv_path = dir.path().join("wall10.csv");
+        std::fs::write(&csv_path, csv).unwrap();
+        let mut args = vec!["convert", b.to_str().unwrap(), "--materials", csv_path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--spectral-stack"];
+        args.extend(stack.iter().map(String::as_str));
+        ok(&sharp(&args));
+        let (_, px) = read_coefficients(&dir.path().join("wall.sharp.exr"), m);
+        let t = json(&out);
+        let mut worst = 0.0f64;
+        for i in 0..4 {
+            let want = t["materials"][i]["coefficients"].as_array().unwrap();
+            for j in 0..m {
+                let wv = want[j].as_f64().unwrap();
+                worst = worst.max((px[i][j] as f64 - wv).abs() / wv.abs().max(1.0));
+            }
+        }
+        println!("spectral stack (10 nm) vs the same spectra from CSV: max relative difference {worst:.2e}");
+        assert!(worst < 1e-5, "{worst}");
+    }
+
+    #[test]
+    fn rgb_texture_matches_rgb_colours_and_bad_textures_fail() {
+        let dir = tempfile::tempdir().unwrap();
+        let b = fitted_bundle(dir.path());
+        let pixels: [[u8; 3]; 4] = [[200, 40, 30], [20, 180, 60], [128, 128, 128], [255, 255, 255]];
+        let png_path = dir.path().join("albedo.png");
+        {
+            let f = std::fs::File::create(&png_path).unwrap();
+            let mut enc = png::Encoder::new(std::io::BufWriter::new(f), 2, 2);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut w = enc.write_header().unwrap();
+            w.write_image_data(&pixels.concat()).unwrap();
+        }
+        let out = dir.path().join("t.json");
+        let specs: Vec<String> = pixels.iter().map(|p| format!("{},{},{}", p[0] as f64 / 255.0, p[1] as f64 / 255.0, p[2] as f64 / 255.0)).collect();
+        let mut args = vec!["convert", b.to_str().unwrap(), "--rgb-texture", png_path.to_str().unwrap(), "--rgb-encoding", "srgb", "--out", out.to_str().unwrap(), "--rgb"];
+        args.extend(specs.iter().map(String::as_str));
+        ok(&sharp(&args));
+        let t = json(&out);
+        let m = t["manifest"]["bundle"]["m"].as_u64().unwrap() as usize;
+        let (_, px) = read_coefficients(&dir.path().join("albedo.sharp.exr"), m);
+        for i in 0..4 {
+            let want = t["materials"][i]["coefficients"].as_array().unwrap();
+            for j in 0..m {
+                let wv = want[j].as_f64().unwrap();
+                assert!((px[i][j] as f64 - wv).abs() <= 1e-6 * wv.abs().max(1.0), "pixel {i} coefficient {j}");
+            }
+        }
+        // No encoding: error, nothing written.
+        let out2 = dir.path().join("t2.json");
+        let r = sharp(&["convert", b.to_str().unwrap(), "--rgb-texture", png_path.to_str().unwrap(), "--out", out2.to_str().unwrap()]);
+        assert!(!r.status.success());
+        assert!(String::from_utf8_lossy(&r.stderr).contains("--rgb-encoding"));
+        assert!(!out2.exists());
+        // An EXR without wavelength channels.
+        let bad = dir.path().join("rgbonly.exr");
+        write_exr(&bad, 1, 1, vec![("R".into(), vec![0.5]), ("G".into(), vec![0.5]), ("B".into(), vec![0.5])]);
+        let r = sharp(&["convert", b.to_str().unwrap(), "--spectral-texture", bad.to_str().unwrap(), "--out", out2.to_str().unwrap()]);
+        assert!(!r.status.success());
+        let e = String::from_utf8_lossy(&r.stderr);
+        assert!(e.contains("rgbonly.exr") && e.contains("wavelength"), "{e}");
+        assert!(!out2.exists() && !dir.path().join("rgbonly.sharp.exr").exists());
+    }
+}

@@ -7,7 +7,7 @@
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 fn sharp() -> Command {
     Command::new(env!("CARGO_BIN_EXE_sharp"))
@@ -168,4 +168,50 @@ fn a_killed_convert_leaves_the_previous_table_or_none() {
     }
     println!("{interrupted} of 14 convert runs interrupted");
     assert!(interrupted >= 2, "convert finished too fast to be interrupted");
+}
+
+/// A fit of about a second, killed at moments spread around its own end, so that some kills
+/// land while the bundle is being written: the output is always the previous bundle or the
+/// complete new one.
+#[test]
+fn a_fit_killed_around_its_write_leaves_a_complete_bundle() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("scene.sharp");
+    let medium = |out: &Path| {
+        let mut c = sharp();
+        c.args(["fit", "--lights", "D65,F11,LED-RGB1", "--materials", "colorchecker24", "--m", "6", "--pairs", "2000", "--out"]).arg(out);
+        c.stdout(Stdio::null()).stderr(Stdio::null());
+        c
+    };
+    assert!(medium(&out).status().unwrap().success());
+    let new_bundle = std::fs::read(&out).unwrap();
+    let st = sharp()
+        .args(["fit", "--lights", "D65", "--materials", "colorchecker24", "--m", "3", "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let previous = std::fs::read(&out).unwrap();
+    let t0 = Instant::now();
+    assert!(medium(&dir.path().join("t.sharp")).status().unwrap().success());
+    let took = t0.elapsed();
+    std::fs::remove_file(dir.path().join("t.sharp")).unwrap();
+    let (mut kept, mut replaced) = (0, 0);
+    for (i, f) in [0.6, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.7, 2.0, 3.0].iter().enumerate() {
+        std::fs::write(&out, &previous).unwrap();
+        let signal = if i % 2 == 0 { Signal::Kill } else { Signal::Int };
+        interrupt(medium(&out).spawn().unwrap(), took.mul_f64(*f), signal);
+        let now = std::fs::read(&out).expect("an output must be there");
+        if now == previous {
+            kept += 1;
+        } else {
+            assert!(now == new_bundle, "{signal:?} at {f} x {took:?}: the output is neither the previous nor the complete new bundle");
+            replaced += 1;
+        }
+        assert!(inspect_ok(&out));
+        leftovers(dir.path(), &["scene.sharp"], "scene.sharp");
+    }
+    println!("fit of {took:?} killed around its end: {kept} kept the previous bundle, {replaced} had completed");
 }

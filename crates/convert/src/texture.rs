@@ -160,17 +160,26 @@ fn assemble(path: &Path, width: usize, height: usize, mut bands: Vec<(f64, Vec<f
 pub fn spectral_to_coefficients(path: &Path, image: &SpectralImage, bundle: &Bundle, strict: bool, warnings: &mut Vec<String>) -> Result<CoefficientImage, ConvertError> {
     let grid = bundle.grid();
     let (n, nw, m) = (grid.len(), image.wavelengths.len(), bundle.m());
-    // W: n x nw, column k = the grid spectrum of a unit impulse at wavelength k.
+    // W: n x nw, column k = the grid spectrum of a unit impulse at wavelength k. The impulse
+    // rides on a constant 1 (and the constant's own resampling is subtracted) because the
+    // resampler clamps Sprague undershoot of non-negative data to 0, which would cut the
+    // negative lobes of a bare impulse and make W wrong for every pixel.
+    let opts = ResampleOptions { strict, ..Default::default() };
+    let resample = |values: Vec<f64>| -> Result<(Vec<f64>, Vec<sharp_spectra::Diagnostic>), ConvertError> {
+        let t = TabulatedSpectrum { name: format!("{}", path.display()), wavelengths_nm: image.wavelengths.clone(), values };
+        let (s, d) = to_grid(&t, &grid, &opts).map_err(|e| texture_err(path, e.to_string()))?;
+        Ok((s.values, d))
+    };
+    let (base, diags) = resample(vec![1.0; nw])?;
+    warnings.extend(diags.iter().map(|d| format!("{}: {}", path.display(), d.message)));
     let mut w = nalgebra::DMatrix::zeros(n, nw);
     for k in 0..nw {
-        let mut values = vec![0.0; nw];
-        values[k] = 1.0;
-        let t = TabulatedSpectrum { name: format!("{}", path.display()), wavelengths_nm: image.wavelengths.clone(), values };
-        let (s, diags) = to_grid(&t, &grid, &ResampleOptions { strict, ..Default::default() }).map_err(|e| texture_err(path, e.to_string()))?;
-        if k == 0 {
-            warnings.extend(diags.iter().map(|d| format!("{}: {}", path.display(), d.message)));
+        let mut values = vec![1.0; nw];
+        values[k] += 1.0;
+        let (s, _) = resample(values)?;
+        for i in 0..n {
+            w[(i, k)] = s[i] - base[i];
         }
-        w.set_column(k, &nalgebra::DVector::from_vec(s.values));
     }
     let p = &bundle.basis().pinv * w; // m x nw
     let count = image.width * image.height;
