@@ -129,11 +129,15 @@ fn fluorescent_and_led_lights_fit_with_bounded_error() {
         (&["FL3.1", "FL3.8", "FL3.15"], 12, 0.8),
         (&["LED-RGB1"], 6, 1.35),
     ];
+    let mut over = Vec::new();
     for (names, m, bound) in cases {
         let l = lights(names, &grid);
         let (_, st) = fit_and_measure(&names.join("+"), &l, &cc, m, &one_bounce());
-        assert!(st.max <= bound, "{names:?}: max dE00 {} above {bound}", st.max);
+        if st.max > bound {
+            over.push(format!("{names:?}: max dE00 {} above {bound}", st.max));
+        }
     }
+    assert!(over.is_empty(), "{over:?}");
 }
 
 #[test]
