@@ -79,14 +79,38 @@ def main():
     img.mkdir(parents=True, exist_ok=True)
     for ext in ("png", "svg"):
         shutil.copyfile(report_path.parent / f"plot.{ext}", img / f"speed_vs_error.{ext}")
+    # The first-screen picture: the box under illuminant A, where RGB is visibly wrong.
+    pictures = []
+    for src, caption in (("a_rgb", "RGB"), ("a_sharp_m8", "sharp m = 8"), ("a_spectral", "full spectral (61)")):
+        png = report_path.parent / "renders" / f"{src}.png"
+        if png.exists():
+            shutil.copyfile(png, img / f"{src}.png")
+            pictures.append((f"docs/img/{src}.png", caption))
+    for src, caption in (("a_rgb", "dE00 of RGB"), ("a_sharp_m8", "dE00 of sharp m = 8")):
+        png = report_path.parent / "maps" / f"{src}.png"
+        if png.exists():
+            shutil.copyfile(png, img / f"de_{src}.png")
+            pictures.append((f"docs/img/de_{src}.png", caption))
+    header = "| " + " | ".join(c for _, c in pictures) + " |"
+    picture_md = "\n".join([
+        "The textured measured Cornell box under CIE illuminant A, rendered by `sharp demo` with three colour carriers on the same paths, and the per-pixel CIEDE2000 against the spectral render:",
+        "",
+        header,
+        "|" + "---|" * len(pictures),
+        "| " + " | ".join(f"![{c}]({p})" for p, c in pictures) + " |",
+    ])
     readme = ROOT / "README.md"
     text = readme.read_text()
-    begin, end = "<!-- demo:begin -->", "<!-- demo:end -->"
-    if begin not in text or end not in text:
-        sys.exit("README.md has no demo markers")
-    head, rest = text.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    readme.write_text(head + begin + "\n" + section(report, args.light) + "\n" + end + tail)
+    for (begin, end), body in (
+        (("<!-- demo:begin -->", "<!-- demo:end -->"), section(report, args.light)),
+        (("<!-- pictures:begin -->", "<!-- pictures:end -->"), picture_md),
+    ):
+        if begin not in text or end not in text:
+            sys.exit(f"README.md has no {begin} marker")
+        head, rest = text.split(begin, 1)
+        _, tail = rest.split(end, 1)
+        text = head + begin + "\n" + body + "\n" + end + tail
+    readme.write_text(text)
     print(f"README.md: demo section rewritten from {report_path} (light {args.light})")
 
 

@@ -11,7 +11,10 @@ impl CodegenInput {
         let (major, minor) = bundle.format_version();
         let table = |t: &[sharp_bundle::NamedCoefficients]| {
             t.iter()
-                .map(|e| NamedCoefficients { name: e.name.clone(), coefficients: e.coeffs.clone() })
+                .map(|e| NamedCoefficients {
+                    name: e.name.clone(),
+                    coefficients: e.coeffs.clone(),
+                })
                 .collect()
         };
         CodegenInput {

@@ -3,12 +3,12 @@
 //! (const arrays of structs, `mat4x3`, `uint`), so the two versions differ only in the first
 //! lines.
 
+use crate::CodegenError;
 use crate::header::header_lines;
 use crate::identifier::{comment_text, unique_constants};
 use crate::input::{CodegenInput, NamedCoefficients};
 use crate::literal::f32_literal;
 use crate::packing::{pack, vec4_count};
-use crate::CodegenError;
 use std::fmt::Write;
 
 /// Which GLSL dialect the `#version` line declares.
@@ -34,7 +34,9 @@ pub fn generate_glsl(
     match version {
         GlslVersion::Core450 => s.push_str("#version 450\n"),
         // Fragment shaders have no default float precision in ES; coefficients need highp.
-        GlslVersion::Es300 => s.push_str("#version 300 es\nprecision highp float;\nprecision highp int;\n"),
+        GlslVersion::Es300 => {
+            s.push_str("#version 300 es\nprecision highp float;\nprecision highp int;\n")
+        }
     }
     let (dialect, notes): (&str, &[&str]) = match version {
         GlslVersion::Core450 => (
@@ -54,7 +56,10 @@ pub fn generate_glsl(
     let _ = writeln!(s, "const uint SHARP_VEC4_COUNT = {k}u;");
     s.push('\n');
 
-    let _ = writeln!(s, "// m sharp coefficients: coefficient i is lane i % 4 of field c(i / 4); unused lanes are 0.");
+    let _ = writeln!(
+        s,
+        "// m sharp coefficients: coefficient i is lane i % 4 of field c(i / 4); unused lanes are 0."
+    );
     let _ = writeln!(s, "struct SharpCoefficients {{");
     for j in 0..k {
         let _ = writeln!(s, "    vec4 c{j};");
@@ -90,24 +95,58 @@ pub fn generate_glsl(
     s.push('\n');
 
     let fields = |f: &dyn Fn(usize) -> String| (0..k).map(f).collect::<Vec<_>>().join(", ");
-    let _ = writeln!(s, "// Componentwise product: light times material, or one more bounce.");
-    let _ = writeln!(s, "SharpCoefficients sharp_mul(SharpCoefficients a, SharpCoefficients b) {{");
-    let _ = writeln!(s, "    return SharpCoefficients({});", fields(&|j| format!("a.c{j} * b.c{j}")));
+    let _ = writeln!(
+        s,
+        "// Componentwise product: light times material, or one more bounce."
+    );
+    let _ = writeln!(
+        s,
+        "SharpCoefficients sharp_mul(SharpCoefficients a, SharpCoefficients b) {{"
+    );
+    let _ = writeln!(
+        s,
+        "    return SharpCoefficients({});",
+        fields(&|j| format!("a.c{j} * b.c{j}"))
+    );
     let _ = writeln!(s, "}}");
     s.push('\n');
     let _ = writeln!(s, "// Componentwise sum (accumulating paths).");
-    let _ = writeln!(s, "SharpCoefficients sharp_add(SharpCoefficients a, SharpCoefficients b) {{");
-    let _ = writeln!(s, "    return SharpCoefficients({});", fields(&|j| format!("a.c{j} + b.c{j}")));
+    let _ = writeln!(
+        s,
+        "SharpCoefficients sharp_add(SharpCoefficients a, SharpCoefficients b) {{"
+    );
+    let _ = writeln!(
+        s,
+        "    return SharpCoefficients({});",
+        fields(&|j| format!("a.c{j} + b.c{j}"))
+    );
     let _ = writeln!(s, "}}");
     s.push('\n');
-    let _ = writeln!(s, "// Scaling by a scalar (a BRDF value, a cosine, a pdf weight).");
-    let _ = writeln!(s, "SharpCoefficients sharp_scale(SharpCoefficients a, float k) {{");
-    let _ = writeln!(s, "    return SharpCoefficients({});", fields(&|j| format!("a.c{j} * k")));
+    let _ = writeln!(
+        s,
+        "// Scaling by a scalar (a BRDF value, a cosine, a pdf weight)."
+    );
+    let _ = writeln!(
+        s,
+        "SharpCoefficients sharp_scale(SharpCoefficients a, float k) {{"
+    );
+    let _ = writeln!(
+        s,
+        "    return SharpCoefficients({});",
+        fields(&|j| format!("a.c{j} * k"))
+    );
     let _ = writeln!(s, "}}");
     s.push('\n');
-    let _ = writeln!(s, "// Colour of a colour signal in {} (linear): M times the coefficients.", comment_text(&input.space));
+    let _ = writeln!(
+        s,
+        "// Colour of a colour signal in {} (linear): M times the coefficients.",
+        comment_text(&input.space)
+    );
     let _ = writeln!(s, "vec3 sharp_to_rgb(SharpCoefficients c) {{");
-    let terms = (0..k).map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}")).collect::<Vec<_>>().join(" + ");
+    let terms = (0..k)
+        .map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}"))
+        .collect::<Vec<_>>()
+        .join(" + ");
     let _ = writeln!(s, "    return {terms};");
     let _ = writeln!(s, "}}");
 
@@ -118,20 +157,34 @@ pub fn generate_glsl(
     Ok(s)
 }
 
-fn table(s: &mut String, kind: &str, plural: &str, entries: &[NamedCoefficients]) -> Result<(), CodegenError> {
+fn table(
+    s: &mut String,
+    kind: &str,
+    plural: &str,
+    entries: &[NamedCoefficients],
+) -> Result<(), CodegenError> {
     s.push('\n');
     let n = entries.len();
-    let _ = writeln!(s, "// The bundle's {plural}: index constants, then the coefficient table.");
+    let _ = writeln!(
+        s,
+        "// The bundle's {plural}: index constants, then the coefficient table."
+    );
     let _ = writeln!(s, "const uint SHARP_{kind}_COUNT = {n}u;");
     if n == 0 {
         // GLSL has no zero-length arrays; the count alone tells the shader there are none.
         return Ok(());
     }
     let names: Vec<String> = entries.iter().map(|e| e.name.clone()).collect();
-    for (i, id) in unique_constants(&format!("SHARP_{kind}"), &names).iter().enumerate() {
+    for (i, id) in unique_constants(&format!("SHARP_{kind}"), &names)
+        .iter()
+        .enumerate()
+    {
         let _ = writeln!(s, "const uint {id} = {i}u;");
     }
-    let _ = writeln!(s, "const SharpCoefficients SHARP_{kind}S[{n}] = SharpCoefficients[{n}](");
+    let _ = writeln!(
+        s,
+        "const SharpCoefficients SHARP_{kind}S[{n}] = SharpCoefficients[{n}]("
+    );
     for (i, e) in entries.iter().enumerate() {
         let _ = writeln!(s, "    // {i}: {}", comment_text(&e.name));
         let vecs = pack(&e.coefficients)
@@ -141,7 +194,12 @@ fn table(s: &mut String, kind: &str, plural: &str, entries: &[NamedCoefficients]
                 let lits = v
                     .iter()
                     .enumerate()
-                    .map(|(l, x)| f32_literal(*x, &format!("{plural} '{}' coefficient {}", e.name, 4 * j + l)))
+                    .map(|(l, x)| {
+                        f32_literal(
+                            *x,
+                            &format!("{plural} '{}' coefficient {}", e.name, 4 * j + l),
+                        )
+                    })
                     .collect::<Result<Vec<_>, _>>()?;
                 Ok(format!("vec4({})", lits.join(", ")))
             })
@@ -151,7 +209,11 @@ fn table(s: &mut String, kind: &str, plural: &str, entries: &[NamedCoefficients]
             let _ = writeln!(s, "    SharpCoefficients({}){sep}", vecs[0]);
         } else {
             // One vec4 per line keeps lines short enough to read and diff.
-            let _ = writeln!(s, "    SharpCoefficients(\n        {}\n    ){sep}", vecs.join(",\n        "));
+            let _ = writeln!(
+                s,
+                "    SharpCoefficients(\n        {}\n    ){sep}",
+                vecs.join(",\n        ")
+            );
         }
     }
     let _ = writeln!(s, ");");

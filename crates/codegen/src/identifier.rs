@@ -15,7 +15,11 @@ pub fn constant_suffix(name: &str) -> String {
         }
     }
     let trimmed = out.trim_matches('_').to_string();
-    if trimmed.is_empty() { "UNNAMED".to_string() } else { trimmed }
+    if trimmed.is_empty() {
+        "UNNAMED".to_string()
+    } else {
+        trimmed
+    }
 }
 
 /// Unique identifiers `PREFIX_SUFFIX` for a list of names; a later name that would collide with
@@ -40,7 +44,9 @@ pub fn unique_constants(prefix: &str, names: &[String]) -> Vec<String> {
 /// A name made safe for a `//` comment: control characters (a newline would end the comment
 /// and turn the rest of the name into code) are replaced by `?`.
 pub fn comment_text(name: &str) -> String {
-    name.chars().map(|c| if c.is_control() { '?' } else { c }).collect()
+    name.chars()
+        .map(|c| if c.is_control() { '?' } else { c })
+        .collect()
 }
 
 #[cfg(test)]

@@ -40,8 +40,8 @@ mod literal;
 mod packing;
 mod wgsl;
 
-pub use glsl::{generate_glsl, GlslVersion};
-pub use input::{CodegenInput, NamedCoefficients, MAX_COEFFICIENTS};
+pub use glsl::{GlslVersion, generate_glsl};
+pub use input::{CodegenInput, MAX_COEFFICIENTS, NamedCoefficients};
 pub use literal::f32_literal;
 pub use packing::{pack, vec4_count};
 pub use wgsl::generate_wgsl;
@@ -57,7 +57,11 @@ pub enum Language {
 
 /// Generates shader text for `input` in `language`; `with_tables` adds the light and material
 /// coefficient tables.
-pub fn generate(input: &CodegenInput, language: Language, with_tables: bool) -> Result<String, CodegenError> {
+pub fn generate(
+    input: &CodegenInput,
+    language: Language,
+    with_tables: bool,
+) -> Result<String, CodegenError> {
     match language {
         Language::Wgsl => generate_wgsl(input, with_tables),
         Language::Glsl(v) => generate_glsl(input, v, with_tables),

@@ -12,13 +12,23 @@ use crate::CodegenError;
 /// infinite, or too large for f32.
 pub fn f32_literal(value: f64, what: &str) -> Result<String, CodegenError> {
     if !value.is_finite() {
-        return Err(CodegenError::NonFinite { what: what.to_string(), value });
+        return Err(CodegenError::NonFinite {
+            what: what.to_string(),
+            value,
+        });
     }
     let v = value as f32;
     if !v.is_finite() {
-        return Err(CodegenError::OutOfF32Range { what: what.to_string(), value });
+        return Err(CodegenError::OutOfF32Range {
+            what: what.to_string(),
+            value,
+        });
     }
-    let v = if v.abs() < f32::MIN_POSITIVE { 0.0f32 } else { v };
+    let v = if v.abs() < f32::MIN_POSITIVE {
+        0.0f32
+    } else {
+        v
+    };
     Ok(format!("{v:.8e}"))
 }
 
@@ -53,8 +63,14 @@ mod tests {
 
     #[test]
     fn non_finite_and_overflow_are_errors() {
-        assert!(matches!(f32_literal(f64::NAN, "M[0][1]"), Err(CodegenError::NonFinite { .. })));
-        assert!(matches!(f32_literal(f64::INFINITY, "x"), Err(CodegenError::NonFinite { .. })));
+        assert!(matches!(
+            f32_literal(f64::NAN, "M[0][1]"),
+            Err(CodegenError::NonFinite { .. })
+        ));
+        assert!(matches!(
+            f32_literal(f64::INFINITY, "x"),
+            Err(CodegenError::NonFinite { .. })
+        ));
         let e = f32_literal(1e39, "M[2][3]").unwrap_err();
         assert!(e.to_string().contains("M[2][3]"), "{e}");
     }

@@ -21,11 +21,17 @@ mod tests {
 
     #[test]
     fn counts_follow_the_issue() {
-        assert_eq!((1..=13).map(vec4_count).collect::<Vec<_>>(), [1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4]);
+        assert_eq!(
+            (1..=13).map(vec4_count).collect::<Vec<_>>(),
+            [1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4]
+        );
     }
 
     #[test]
     fn unused_lanes_are_zero() {
-        assert_eq!(pack(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]), vec![[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 0.0, 0.0]]);
+        assert_eq!(
+            pack(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]),
+            vec![[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 0.0, 0.0]]
+        );
     }
 }

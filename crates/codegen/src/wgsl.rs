@@ -1,12 +1,12 @@
 //! WGSL output: module-scope `const` declarations, a `SharpCoefficients` struct of `vec4<f32>`
 //! fields and plain functions (WGSL has no operator overloading).
 
+use crate::CodegenError;
 use crate::header::header_lines;
 use crate::identifier::{comment_text, unique_constants};
 use crate::input::{CodegenInput, NamedCoefficients};
 use crate::literal::f32_literal;
 use crate::packing::{pack, vec4_count};
-use crate::CodegenError;
 use std::fmt::Write;
 
 /// Generates the WGSL module text.
@@ -26,7 +26,10 @@ pub fn generate_wgsl(input: &CodegenInput, with_tables: bool) -> Result<String, 
     let _ = writeln!(s, "const SHARP_VEC4_COUNT: u32 = {k}u;");
     s.push('\n');
 
-    let _ = writeln!(s, "// m sharp coefficients: coefficient i is lane i % 4 of field c(i / 4); unused lanes are 0.");
+    let _ = writeln!(
+        s,
+        "// m sharp coefficients: coefficient i is lane i % 4 of field c(i / 4); unused lanes are 0."
+    );
     let _ = writeln!(s, "struct SharpCoefficients {{");
     for j in 0..k {
         let _ = writeln!(s, "    c{j}: vec4<f32>,");
@@ -67,24 +70,58 @@ pub fn generate_wgsl(input: &CodegenInput, with_tables: bool) -> Result<String, 
     s.push('\n');
 
     let fields = |f: &dyn Fn(usize) -> String| (0..k).map(f).collect::<Vec<_>>().join(", ");
-    let _ = writeln!(s, "// Componentwise product: light times material, or one more bounce.");
-    let _ = writeln!(s, "fn sharp_mul(a: SharpCoefficients, b: SharpCoefficients) -> SharpCoefficients {{");
-    let _ = writeln!(s, "    return SharpCoefficients({});", fields(&|j| format!("a.c{j} * b.c{j}")));
+    let _ = writeln!(
+        s,
+        "// Componentwise product: light times material, or one more bounce."
+    );
+    let _ = writeln!(
+        s,
+        "fn sharp_mul(a: SharpCoefficients, b: SharpCoefficients) -> SharpCoefficients {{"
+    );
+    let _ = writeln!(
+        s,
+        "    return SharpCoefficients({});",
+        fields(&|j| format!("a.c{j} * b.c{j}"))
+    );
     let _ = writeln!(s, "}}");
     s.push('\n');
     let _ = writeln!(s, "// Componentwise sum (accumulating paths).");
-    let _ = writeln!(s, "fn sharp_add(a: SharpCoefficients, b: SharpCoefficients) -> SharpCoefficients {{");
-    let _ = writeln!(s, "    return SharpCoefficients({});", fields(&|j| format!("a.c{j} + b.c{j}")));
+    let _ = writeln!(
+        s,
+        "fn sharp_add(a: SharpCoefficients, b: SharpCoefficients) -> SharpCoefficients {{"
+    );
+    let _ = writeln!(
+        s,
+        "    return SharpCoefficients({});",
+        fields(&|j| format!("a.c{j} + b.c{j}"))
+    );
     let _ = writeln!(s, "}}");
     s.push('\n');
-    let _ = writeln!(s, "// Scaling by a scalar (a BRDF value, a cosine, a pdf weight).");
-    let _ = writeln!(s, "fn sharp_scale(a: SharpCoefficients, k: f32) -> SharpCoefficients {{");
-    let _ = writeln!(s, "    return SharpCoefficients({});", fields(&|j| format!("a.c{j} * k")));
+    let _ = writeln!(
+        s,
+        "// Scaling by a scalar (a BRDF value, a cosine, a pdf weight)."
+    );
+    let _ = writeln!(
+        s,
+        "fn sharp_scale(a: SharpCoefficients, k: f32) -> SharpCoefficients {{"
+    );
+    let _ = writeln!(
+        s,
+        "    return SharpCoefficients({});",
+        fields(&|j| format!("a.c{j} * k"))
+    );
     let _ = writeln!(s, "}}");
     s.push('\n');
-    let _ = writeln!(s, "// Colour of a colour signal in {} (linear): M times the coefficients.", comment_text(&input.space));
+    let _ = writeln!(
+        s,
+        "// Colour of a colour signal in {} (linear): M times the coefficients.",
+        comment_text(&input.space)
+    );
     let _ = writeln!(s, "fn sharp_to_rgb(c: SharpCoefficients) -> vec3<f32> {{");
-    let terms = (0..k).map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}")).collect::<Vec<_>>().join(" + ");
+    let terms = (0..k)
+        .map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}"))
+        .collect::<Vec<_>>()
+        .join(" + ");
     let _ = writeln!(s, "    return {terms};");
     let _ = writeln!(s, "}}");
 
@@ -104,17 +141,26 @@ fn table(
 ) -> Result<(), CodegenError> {
     s.push('\n');
     let n = entries.len();
-    let _ = writeln!(s, "// The bundle's {plural}: index constants, then the coefficient table.");
+    let _ = writeln!(
+        s,
+        "// The bundle's {plural}: index constants, then the coefficient table."
+    );
     let _ = writeln!(s, "const SHARP_{kind}_COUNT: u32 = {n}u;");
     if n == 0 {
         // WGSL has no zero-length arrays; the count alone tells the shader there are none.
         return Ok(());
     }
     let names: Vec<String> = entries.iter().map(|e| e.name.clone()).collect();
-    for (i, id) in unique_constants(&format!("SHARP_{kind}"), &names).iter().enumerate() {
+    for (i, id) in unique_constants(&format!("SHARP_{kind}"), &names)
+        .iter()
+        .enumerate()
+    {
         let _ = writeln!(s, "const {id}: u32 = {i}u;");
     }
-    let _ = writeln!(s, "const SHARP_{kind}S: array<SharpCoefficients, {n}> = array<SharpCoefficients, {n}>(");
+    let _ = writeln!(
+        s,
+        "const SHARP_{kind}S: array<SharpCoefficients, {n}> = array<SharpCoefficients, {n}>("
+    );
     for (i, e) in entries.iter().enumerate() {
         let _ = writeln!(s, "    // {i}: {}", comment_text(&e.name));
         let vecs = pack(&e.coefficients)
@@ -124,7 +170,12 @@ fn table(
                 let lits = v
                     .iter()
                     .enumerate()
-                    .map(|(l, x)| f32_literal(*x, &format!("{plural} '{}' coefficient {}", e.name, 4 * j + l)))
+                    .map(|(l, x)| {
+                        f32_literal(
+                            *x,
+                            &format!("{plural} '{}' coefficient {}", e.name, 4 * j + l),
+                        )
+                    })
                     .collect::<Result<Vec<_>, _>>()?;
                 Ok(format!("vec4<f32>({})", lits.join(", ")))
             })
@@ -134,7 +185,11 @@ fn table(
             let _ = writeln!(s, "    SharpCoefficients({}),", vecs[0]);
         } else {
             // One vec4 per line keeps lines short enough to read and diff.
-            let _ = writeln!(s, "    SharpCoefficients(\n        {},\n    ),", vecs.join(",\n        "));
+            let _ = writeln!(
+                s,
+                "    SharpCoefficients(\n        {},\n    ),",
+                vecs.join(",\n        ")
+            );
         }
     }
     let _ = writeln!(s, ");");

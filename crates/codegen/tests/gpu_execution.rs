@@ -9,9 +9,9 @@
 
 mod common;
 
-use common::gpu::{run_jobs, GpuRun};
+use common::gpu::{GpuRun, run_jobs};
 use common::{fixture, jobs, max_relative_error};
-use sharp_codegen::{generate, CodegenInput, GlslVersion, Language};
+use sharp_codegen::{CodegenInput, GlslVersion, Language, generate};
 
 const TOLERANCE: f64 = 1e-5;
 const PAIRS: usize = 300;
@@ -35,7 +35,10 @@ fn check_on_gpu(input: &CodegenInput, shader: &str, label: &str) -> bool {
                 &out[at][..3],
                 ref_rgb
             );
-            assert!(err <= TOLERANCE, "{label}: max relative error {err:e} > {TOLERANCE:e}");
+            assert!(
+                err <= TOLERANCE,
+                "{label}: max relative error {err:e} > {TOLERANCE:e}"
+            );
             true
         }
     }
@@ -64,13 +67,20 @@ fn generated_glsl_matches_f64_on_gpu_via_naga() {
         let src = generate(&input, Language::Glsl(GlslVersion::Core450), true).unwrap();
         let glsl = format!("{src}{}", common::GLSL_KERNEL);
         let module = naga::front::glsl::Frontend::default()
-            .parse(&naga::front::glsl::Options::from(naga::ShaderStage::Compute), &glsl)
+            .parse(
+                &naga::front::glsl::Options::from(naga::ShaderStage::Compute),
+                &glsl,
+            )
             .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&glsl)));
-        let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
-            .validate(&module)
-            .expect("valid GLSL module");
-        let wgsl = naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
-            .expect("naga WGSL writer");
+        let info = naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(&module)
+        .expect("valid GLSL module");
+        let wgsl =
+            naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
+                .expect("naga WGSL writer");
         if !check_on_gpu(&input, &wgsl, &format!("GLSL {}", input.bundle_name)) {
             return;
         }
@@ -81,11 +91,14 @@ fn generated_glsl_matches_f64_on_gpu_via_naga() {
 /// SHARP_TEST_BUNDLE): the reference is the bundle's own f64 `coeffs_to(space, mul(e, s))`.
 #[test]
 fn generated_wgsl_matches_bundle_coeffs_to_on_gpu() {
-    use sharp_bundle::{mul, Bundle, DisplaySpace};
+    use sharp_bundle::{Bundle, DisplaySpace, mul};
     let mut bundles = vec![("example".to_string(), sharp_bundle::example_bundle())];
     if let Some(p) = std::env::var_os("SHARP_TEST_BUNDLE") {
         let p = std::path::PathBuf::from(p);
-        bundles.push((p.display().to_string(), Bundle::read(&p).expect("SHARP_TEST_BUNDLE readable")));
+        bundles.push((
+            p.display().to_string(),
+            Bundle::read(&p).expect("SHARP_TEST_BUNDLE readable"),
+        ));
     }
     for (name, bundle) in bundles {
         for space in DisplaySpace::ALL {
@@ -93,10 +106,14 @@ fn generated_wgsl_matches_bundle_coeffs_to_on_gpu() {
             // The generic reference (M from the input) must be the bundle's own mapping.
             for (l, e) in bundle.lights().iter().enumerate() {
                 for (s, mat) in bundle.materials().iter().enumerate() {
-                    let r = common::reference_rgb(&input, [l as u32, s as u32, common::NO_SECOND, 0]);
+                    let r =
+                        common::reference_rgb(&input, [l as u32, s as u32, common::NO_SECOND, 0]);
                     let b = bundle.coeffs_to(space, &mul(&e.coeffs, &mat.coeffs));
                     for c in 0..3 {
-                        assert!((r[c] - b[c]).abs() <= 1e-12 * b[c].abs().max(1.0), "{name} {space}: {r:?} vs {b:?}");
+                        assert!(
+                            (r[c] - b[c]).abs() <= 1e-12 * b[c].abs().max(1.0),
+                            "{name} {space}: {r:?} vs {b:?}"
+                        );
                     }
                 }
             }

@@ -5,19 +5,23 @@
 mod common;
 
 use common::fixture;
-use sharp_codegen::{generate, CodegenInput, GlslVersion, Language, NamedCoefficients};
+use sharp_codegen::{CodegenInput, GlslVersion, Language, NamedCoefficients, generate};
 use std::process::Command;
 
 const MS: [usize; 8] = [1, 3, 4, 5, 8, 9, 12, 16];
 
 fn validate(module: &naga::Module, what: &str) -> naga::valid::ModuleInfo {
-    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
-        .validate(module)
-        .unwrap_or_else(|e| panic!("{what}: naga validation failed: {e:?}"))
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(module)
+    .unwrap_or_else(|e| panic!("{what}: naga validation failed: {e:?}"))
 }
 
 fn parse_wgsl(src: &str, what: &str) -> naga::Module {
-    naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{what}: {}", e.emit_to_string(src)))
+    naga::front::wgsl::parse_str(src)
+        .unwrap_or_else(|e| panic!("{what}: {}", e.emit_to_string(src)))
 }
 
 fn parse_glsl(src: &str, stage: naga::ShaderStage, what: &str) -> naga::Module {
@@ -71,7 +75,11 @@ fn expected_matrix_block(input: &CodegenInput, j: usize) -> Vec<f32> {
     let mut out = Vec::new();
     for c in 4 * j..4 * j + 4 {
         for r in 0..3 {
-            out.push(if c < m { input.to_rgb[r][c] as f32 } else { 0.0 });
+            out.push(if c < m {
+                input.to_rgb[r][c] as f32
+            } else {
+                0.0
+            });
         }
     }
     out
@@ -80,16 +88,33 @@ fn expected_matrix_block(input: &CodegenInput, j: usize) -> Vec<f32> {
 fn expected_table(entries: &[NamedCoefficients]) -> Vec<f32> {
     entries
         .iter()
-        .flat_map(|e| sharp_codegen::pack(&e.coefficients).into_iter().flatten().map(|v| v as f32))
+        .flat_map(|e| {
+            sharp_codegen::pack(&e.coefficients)
+                .into_iter()
+                .flatten()
+                .map(|v| v as f32)
+        })
         .collect()
 }
 
 fn check_constants(module: &naga::Module, input: &CodegenInput, what: &str) {
     for j in 0..sharp_codegen::vec4_count(input.m()) {
-        assert_eq!(const_values(module, &format!("SHARP_TO_RGB_{j}")), expected_matrix_block(input, j), "{what}: M block {j}");
+        assert_eq!(
+            const_values(module, &format!("SHARP_TO_RGB_{j}")),
+            expected_matrix_block(input, j),
+            "{what}: M block {j}"
+        );
     }
-    assert_eq!(const_values(module, "SHARP_LIGHTS"), expected_table(&input.lights), "{what}: light table");
-    assert_eq!(const_values(module, "SHARP_MATERIALS"), expected_table(&input.materials), "{what}: material table");
+    assert_eq!(
+        const_values(module, "SHARP_LIGHTS"),
+        expected_table(&input.lights),
+        "{what}: light table"
+    );
+    assert_eq!(
+        const_values(module, "SHARP_MATERIALS"),
+        expected_table(&input.materials),
+        "{what}: material table"
+    );
 }
 
 #[test]
@@ -123,7 +148,10 @@ fn glsl_450_parses_and_validates_in_naga_as_compute_and_fragment() {
             let src = generate(&input, Language::Glsl(GlslVersion::Core450), with_tables).unwrap();
             assert!(src.starts_with("#version 450\n"));
             let frag = format!("{src}{}", common::glsl_fragment(k));
-            validate(&parse_glsl(&frag, naga::ShaderStage::Fragment, &what), &what);
+            validate(
+                &parse_glsl(&frag, naga::ShaderStage::Fragment, &what),
+                &what,
+            );
             if with_tables {
                 let comp = format!("{src}{}", common::GLSL_KERNEL);
                 let module = parse_glsl(&comp, naga::ShaderStage::Compute, &what);
@@ -140,8 +168,14 @@ fn naga_glsl_front_end_rejects_es_so_es_is_checked_by_glslang_only() {
     let input = fixture::input(4, false);
     let src = generate(&input, Language::Glsl(GlslVersion::Es300), false).unwrap();
     let frag = format!("{src}{}", common::glsl_fragment(1));
-    let r = naga::front::glsl::Frontend::default().parse(&naga::front::glsl::Options::from(naga::ShaderStage::Fragment), &frag);
-    assert!(r.is_err(), "naga now accepts GLSL ES: validate ES with naga too");
+    let r = naga::front::glsl::Frontend::default().parse(
+        &naga::front::glsl::Options::from(naga::ShaderStage::Fragment),
+        &frag,
+    );
+    assert!(
+        r.is_err(),
+        "naga now accepts GLSL ES: validate ES with naga too"
+    );
 }
 
 fn glslang() -> Option<&'static str> {
@@ -183,8 +217,16 @@ fn glslang_accepts_glsl_450_compute_and_fragment_and_es_300_fragment() {
         let k = sharp_codegen::vec4_count(m);
         let core = generate(&input, Language::Glsl(GlslVersion::Core450), true).unwrap();
         // Vulkan semantics (SPIR-V out) for the compute kernel, OpenGL semantics for fragment.
-        glslang_accepts(&format!("{core}{}", common::GLSL_KERNEL), "kernel.comp", &["-V", "--target-env", "vulkan1.1"]);
-        glslang_accepts(&format!("{core}{}", common::glsl_fragment(k)), "use.frag", &["-G"]);
+        glslang_accepts(
+            &format!("{core}{}", common::GLSL_KERNEL),
+            "kernel.comp",
+            &["-V", "--target-env", "vulkan1.1"],
+        );
+        glslang_accepts(
+            &format!("{core}{}", common::glsl_fragment(k)),
+            "use.frag",
+            &["-G"],
+        );
         let es = generate(&input, Language::Glsl(GlslVersion::Es300), true).unwrap();
         assert!(es.starts_with("#version 300 es\n"));
         // ES 3.00 has no compute shaders and glslang's ES 300 profile has no SPIR-V target:
@@ -192,29 +234,54 @@ fn glslang_accepts_glsl_450_compute_and_fragment_and_es_300_fragment() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("use.frag");
         std::fs::write(&path, format!("{es}{}", common::glsl_fragment(k))).unwrap();
-        let out = Command::new("glslangValidator").arg(&path).output().unwrap();
-        assert!(out.status.success(), "GLSL ES 3.00 rejected (m={m}):\n{}", String::from_utf8_lossy(&out.stdout));
+        let out = Command::new("glslangValidator")
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "GLSL ES 3.00 rejected (m={m}):\n{}",
+            String::from_utf8_lossy(&out.stdout)
+        );
         checked += 3;
     }
-    println!("glslangValidator accepted {checked} shaders (GLSL 450 compute + fragment, GLSL ES 3.00 fragment)");
+    println!(
+        "glslangValidator accepted {checked} shaders (GLSL 450 compute + fragment, GLSL ES 3.00 fragment)"
+    );
 }
 
 #[test]
 fn output_is_deterministic_and_formatted() {
     let input = fixture::input(6, true);
-    for lang in [Language::Wgsl, Language::Glsl(GlslVersion::Core450), Language::Glsl(GlslVersion::Es300)] {
+    for lang in [
+        Language::Wgsl,
+        Language::Glsl(GlslVersion::Core450),
+        Language::Glsl(GlslVersion::Es300),
+    ] {
         let a = generate(&input, lang, true).unwrap();
         let b = generate(&input.clone(), lang, true).unwrap();
         assert_eq!(a, b);
         let longest = a.lines().map(str::len).max().unwrap();
-        assert!(longest < 160, "{lang:?}: a {longest}-character line is not human-readable");
+        assert!(
+            longest < 160,
+            "{lang:?}: a {longest}-character line is not human-readable"
+        );
         assert!(a.lines().count() > 50);
         assert!(!a.contains("NaN") && !a.contains("inf"), "{lang:?}");
-        for needle in ["bundle:          synthetic-m6-sharpened", "checksum:        0123456789abcdef", "grid:            400:700:5 nm (61 samples)", "m:               6 sharp coefficients in 2 vec4 (lanes 6..7 are zero)", "format version:  1.0"] {
+        for needle in [
+            "bundle:          synthetic-m6-sharpened",
+            "checksum:        0123456789abcdef",
+            "grid:            400:700:5 nm (61 samples)",
+            "m:               6 sharp coefficients in 2 vec4 (lanes 6..7 are zero)",
+            "format version:  1.0",
+        ] {
             assert!(a.contains(needle), "{lang:?}: header lacks {needle:?}");
         }
         // Names in comments, index constants beside them.
-        assert!(a.contains("// 6: led white") && a.contains("SHARP_LIGHT_LED_WHITE"), "{lang:?}");
+        assert!(
+            a.contains("// 6: led white") && a.contains("SHARP_LIGHT_LED_WHITE"),
+            "{lang:?}"
+        );
     }
 }
 
@@ -222,18 +289,30 @@ fn output_is_deterministic_and_formatted() {
 fn bad_values_are_errors_naming_the_constant() {
     let mut input = fixture::input(4, false);
     input.materials[3].coefficients[2] = f64::NAN;
-    let e = generate(&input, Language::Wgsl, true).unwrap_err().to_string();
-    assert!(e.contains(&input.materials[3].name) && e.contains("coefficient 2") && e.contains("NaN"), "{e}");
+    let e = generate(&input, Language::Wgsl, true)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains(&input.materials[3].name) && e.contains("coefficient 2") && e.contains("NaN"),
+        "{e}"
+    );
     // Without tables the bad material is not emitted, so it is not an error.
     assert!(generate(&input, Language::Wgsl, false).is_ok());
     let mut input = fixture::input(4, false);
     input.to_rgb[1][3] = 1e300;
-    let e = generate(&input, Language::Glsl(GlslVersion::Core450), false).unwrap_err().to_string();
+    let e = generate(&input, Language::Glsl(GlslVersion::Core450), false)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("M[1][3]"), "{e}");
     let mut input = fixture::input(4, false);
     input.lights[0].coefficients.pop();
-    let e = generate(&input, Language::Wgsl, false).unwrap_err().to_string();
-    assert!(e.contains("blackbody-2700K") && e.contains("3 coefficients"), "{e}");
+    let e = generate(&input, Language::Wgsl, false)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("blackbody-2700K") && e.contains("3 coefficients"),
+        "{e}"
+    );
     let mut input = fixture::input(4, false);
     input.to_rgb = [vec![], vec![], vec![]];
     assert!(generate(&input, Language::Wgsl, false).is_err());

@@ -28,14 +28,22 @@ pub struct Throughput {
 
 /// Converts `count` spectra (a pool of distinct pseudo-random spectra of `pool` entries,
 /// cycled) with `projector`, batched by `batch`, best of `runs` runs, on the calling thread.
-pub fn measure(projector: &Projector, count: usize, pool: usize, batch: usize, runs: usize) -> Throughput {
+pub fn measure(
+    projector: &Projector,
+    count: usize,
+    pool: usize,
+    batch: usize,
+    runs: usize,
+) -> Throughput {
     let (m, n) = (projector.m(), projector.n());
     let pool = pool.max(batch);
     // Reflectance-like values in [0, 1) from a 64-bit LCG (deterministic, no dependency).
     let mut state = 0x9E37_79B9_7F4A_7C15u64;
     let spectra: Vec<f64> = (0..pool * n)
         .map(|_| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64
         })
         .collect();

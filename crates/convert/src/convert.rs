@@ -1,15 +1,17 @@
 //! The conversion itself: resolve every input, project it, decide whether the fit covers it,
 //! estimate the error of what it does not cover, and encode the table.
 
-use crate::entry::{Entry, Role};
-use crate::estimate::{bundle_lights, bundle_materials, light_estimate, material_estimate, Partners};
-use crate::manifest::{sha256_file, BundleRef, InputRef, Manifest};
-use crate::projector::Projector;
-use crate::resolve::{resolve, Resolved};
-use crate::rgb::{parse_rgb, RgbEncoding};
-use crate::table::{encode, TableFormat, TextureRecord};
-use crate::texture;
 use crate::ConvertError;
+use crate::entry::{Entry, Role};
+use crate::estimate::{
+    Partners, bundle_lights, bundle_materials, light_estimate, material_estimate,
+};
+use crate::manifest::{BundleRef, InputRef, Manifest, sha256_file};
+use crate::projector::Projector;
+use crate::resolve::{Resolved, resolve};
+use crate::rgb::{RgbEncoding, parse_rgb};
+use crate::table::{TableFormat, TextureRecord, encode};
+use crate::texture;
 use sharp_bundle::Bundle;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -64,11 +66,23 @@ impl ConvertRequest {
             inputs.push(InputRef::new("light", s)?);
         }
         for s in &self.rgb {
-            inputs.push(InputRef { role: "rgb".into(), spec: s.clone(), sha256: None });
+            inputs.push(InputRef {
+                role: "rgb".into(),
+                spec: s.clone(),
+                sha256: None,
+            });
         }
-        for (role, paths) in [("spectral-texture", &self.spectral_textures), ("spectral-stack", &self.spectral_stack), ("rgb-texture", &self.rgb_textures)] {
+        for (role, paths) in [
+            ("spectral-texture", &self.spectral_textures),
+            ("spectral-stack", &self.spectral_stack),
+            ("rgb-texture", &self.rgb_textures),
+        ] {
             for p in paths {
-                inputs.push(InputRef { role: role.into(), spec: p.display().to_string(), sha256: Some(sha256_file(p)?) });
+                inputs.push(InputRef {
+                    role: role.into(),
+                    spec: p.display().to_string(),
+                    sha256: Some(sha256_file(p)?),
+                });
             }
         }
         Ok(Manifest {
@@ -85,8 +99,14 @@ impl ConvertRequest {
             options: vec![
                 format!("format={}", self.format.name()),
                 format!("strict={}", self.strict),
-                format!("rgb_encoding={}", self.rgb_encoding.map(|e| e.name()).unwrap_or("none")),
-                format!("rgb_upsampling=jakob-hanika-2019 srgb-linear {}^3", sharp_upsample::BUNDLED_RESOLUTION),
+                format!(
+                    "rgb_encoding={}",
+                    self.rgb_encoding.map(|e| e.name()).unwrap_or("none")
+                ),
+                format!(
+                    "rgb_upsampling=jakob-hanika-2019 srgb-linear {}^3",
+                    sharp_upsample::BUNDLED_RESOLUTION
+                ),
                 format!("texture_dir={}", self.texture_dir.display()),
             ],
         })
@@ -117,12 +137,24 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
     // Every input resolved first (in command-line order: lights, materials, RGB colours).
     let mut inputs: Vec<(Role, String, Vec<Resolved>)> = Vec::new();
     for spec in &request.lights {
-        inputs.push((Role::Light, spec.clone(), resolve(bundle, Role::Light, spec, request.strict, &mut warnings)?));
+        inputs.push((
+            Role::Light,
+            spec.clone(),
+            resolve(bundle, Role::Light, spec, request.strict, &mut warnings)?,
+        ));
     }
     for spec in &request.materials {
-        inputs.push((Role::Material, spec.clone(), resolve(bundle, Role::Material, spec, request.strict, &mut warnings)?));
+        inputs.push((
+            Role::Material,
+            spec.clone(),
+            resolve(bundle, Role::Material, spec, request.strict, &mut warnings)?,
+        ));
     }
-    for (spec, r) in request.rgb.iter().zip(upsample_rgb(bundle, request, &mut warnings)?) {
+    for (spec, r) in request
+        .rgb
+        .iter()
+        .zip(upsample_rgb(bundle, request, &mut warnings)?)
+    {
         inputs.push((Role::Material, spec.clone(), vec![r]));
     }
     for (role, spec, resolved) in inputs {
@@ -130,7 +162,12 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
         {
             for r in resolved {
                 if let Some(first) = seen.insert((role, r.name.clone()), r.source.clone()) {
-                    return Err(ConvertError::DuplicateName { role: role.name(), name: r.name, first, second: r.source });
+                    return Err(ConvertError::DuplicateName {
+                        role: role.name(),
+                        name: r.name,
+                        first,
+                        second: r.source,
+                    });
                 }
                 let fitted = match role {
                     Role::Light => bundle.in_fit_light(&r.name),
@@ -139,7 +176,9 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
                 let embedded = fitted.and_then(|_| {
                     let i = match role {
                         Role::Light => bundle.lights().iter().position(|e| e.name == r.name)?,
-                        Role::Material => bundle.materials().iter().position(|e| e.name == r.name)?,
+                        Role::Material => {
+                            bundle.materials().iter().position(|e| e.name == r.name)?
+                        }
                     };
                     bundle.spectra().map(|s| match role {
                         Role::Light => s.lights[i].clone(),
@@ -167,15 +206,35 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
                     (None, None) => unreachable!("resolve returns a spectrum or coefficients"),
                 };
                 if coefficients.iter().any(|c| !c.is_finite()) {
-                    return Err(ConvertError::Input { spec: spec.clone(), message: format!("{} '{}' projects to non-finite coefficients", role.name(), r.name) });
+                    return Err(ConvertError::Input {
+                        spec: spec.clone(),
+                        message: format!(
+                            "{} '{}' projects to non-finite coefficients",
+                            role.name(),
+                            r.name
+                        ),
+                    });
                 }
                 let estimate = if in_fit {
                     None
                 } else {
-                    let s = r.spectrum.as_ref().expect("out-of-fit spectra come from data");
+                    let s = r
+                        .spectrum
+                        .as_ref()
+                        .expect("out-of-fit spectra come from data");
                     Some(match role {
-                        Role::Material => material_estimate(bundle, light_partners.get_or_insert_with(|| bundle_lights(bundle)), s, &coefficients),
-                        Role::Light => light_estimate(bundle, material_partners.get_or_insert_with(|| bundle_materials(bundle)), s, &coefficients),
+                        Role::Material => material_estimate(
+                            bundle,
+                            light_partners.get_or_insert_with(|| bundle_lights(bundle)),
+                            s,
+                            &coefficients,
+                        ),
+                        Role::Light => light_estimate(
+                            bundle,
+                            material_partners.get_or_insert_with(|| bundle_materials(bundle)),
+                            s,
+                            &coefficients,
+                        ),
                     })
                 };
                 if let Some(e) = &estimate {
@@ -192,7 +251,14 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
                         if e.partners_reconstructed { " (partner spectra reconstructed from the bundle's coefficients: approximate)" } else { "" }
                     ));
                 }
-                entries.push(Entry { role, name: r.name, source: r.source, in_fit, coefficients, estimate });
+                entries.push(Entry {
+                    role,
+                    name: r.name,
+                    source: r.source,
+                    in_fit,
+                    coefficients,
+                    estimate,
+                });
             }
         }
     }
@@ -204,7 +270,12 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
         return Err(ConvertError::Strict(warnings));
     }
     let table = encode(request.format, &manifest, bundle.m(), &entries, &records);
-    Ok(ConvertOutput { table, textures: texture_bytes, warnings, entries })
+    Ok(ConvertOutput {
+        table,
+        textures: texture_bytes,
+        warnings,
+        entries,
+    })
 }
 
 type Textures = (Vec<TextureRecord>, Vec<(PathBuf, Vec<u8>)>);
@@ -215,7 +286,9 @@ fn texture_output(request: &ConvertRequest, stem: &str) -> PathBuf {
 }
 
 fn stem(p: &Path) -> String {
-    p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "texture".into())
+    p.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "texture".into())
 }
 
 /// The name of a stack's output: the common prefix of its file names, without trailing
@@ -229,62 +302,116 @@ fn stack_stem(paths: &[PathBuf]) -> String {
         }
     }
     let trimmed = prefix.trim_end_matches(|c: char| c.is_ascii_digit() || "._- ".contains(c));
-    if trimmed.is_empty() { "stack".into() } else { trimmed.to_string() }
+    if trimmed.is_empty() {
+        "stack".into()
+    } else {
+        trimmed.to_string()
+    }
 }
 
-fn convert_textures(bundle: &Bundle, request: &ConvertRequest, warnings: &mut Vec<String>) -> Result<Textures, ConvertError> {
+fn convert_textures(
+    bundle: &Bundle,
+    request: &ConvertRequest,
+    warnings: &mut Vec<String>,
+) -> Result<Textures, ConvertError> {
     let mut records = Vec::new();
     let mut bytes = Vec::new();
-    let mut push = |input: String, out: PathBuf, img: texture::CoefficientImage, records: &mut Vec<TextureRecord>| -> Result<(), ConvertError> {
-        let b = texture::encode_coefficient_exr(&img).map_err(|m| ConvertError::Texture { path: out.clone(), message: m })?;
-        records.push(TextureRecord { input, output: out.display().to_string(), width: img.width, height: img.height });
+    let mut push = |input: String,
+                    out: PathBuf,
+                    img: texture::CoefficientImage,
+                    records: &mut Vec<TextureRecord>|
+     -> Result<(), ConvertError> {
+        let b = texture::encode_coefficient_exr(&img).map_err(|m| ConvertError::Texture {
+            path: out.clone(),
+            message: m,
+        })?;
+        records.push(TextureRecord {
+            input,
+            output: out.display().to_string(),
+            width: img.width,
+            height: img.height,
+        });
         bytes.push((out, b));
         Ok(())
     };
     for p in &request.spectral_textures {
         let img = texture::read_spectral_exr(p, warnings)?;
         let c = texture::spectral_to_coefficients(p, &img, bundle, request.strict, warnings)?;
-        push(p.display().to_string(), texture_output(request, &stem(p)), c, &mut records)?;
+        push(
+            p.display().to_string(),
+            texture_output(request, &stem(p)),
+            c,
+            &mut records,
+        )?;
     }
     if !request.spectral_stack.is_empty() {
         let img = texture::read_spectral_stack(&request.spectral_stack)?;
         let first = &request.spectral_stack[0];
         let c = texture::spectral_to_coefficients(first, &img, bundle, request.strict, warnings)?;
-        let input = request.spectral_stack.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" ");
-        push(input, texture_output(request, &stack_stem(&request.spectral_stack)), c, &mut records)?;
+        let input = request
+            .spectral_stack
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" ");
+        push(
+            input,
+            texture_output(request, &stack_stem(&request.spectral_stack)),
+            c,
+            &mut records,
+        )?;
     }
     if !request.rgb_textures.is_empty() {
         let Some(encoding) = request.rgb_encoding else {
-            return Err(ConvertError::Rgb("RGB textures need --rgb-encoding linear|srgb (the file alone does not say which)".into()));
+            return Err(ConvertError::Rgb(
+                "RGB textures need --rgb-encoding linear|srgb (the file alone does not say which)"
+                    .into(),
+            ));
         };
-        let up = sharp_upsample::Upsampler::bundled("srgb-linear").map_err(|e| ConvertError::Rgb(e.to_string()))?;
+        let up = sharp_upsample::Upsampler::bundled("srgb-linear")
+            .map_err(|e| ConvertError::Rgb(e.to_string()))?;
         for p in &request.rgb_textures {
             let (w, h, rgb) = texture::read_rgb_texture(p, encoding)?;
             let (c, clamped) = texture::rgb_to_coefficients(p, w, h, &rgb, &up, bundle)?;
             if clamped > 0 {
                 warnings.push(format!("{}: {clamped} pixel(s) outside [0, 1] after decoding were clamped (a reflectance cannot exceed 1)", p.display()));
             }
-            push(p.display().to_string(), texture_output(request, &stem(p)), c, &mut records)?;
+            push(
+                p.display().to_string(),
+                texture_output(request, &stem(p)),
+                c,
+                &mut records,
+            )?;
         }
     }
     let mut seen = std::collections::HashSet::new();
     for r in &records {
         if !seen.insert(r.output.clone()) {
-            return Err(ConvertError::Texture { path: PathBuf::from(&r.output), message: "two input textures would write the same output".into() });
+            return Err(ConvertError::Texture {
+                path: PathBuf::from(&r.output),
+                message: "two input textures would write the same output".into(),
+            });
         }
     }
     Ok((records, bytes))
 }
 
 /// Upsamples every `--rgb` colour to a reflectance on the bundle grid.
-fn upsample_rgb(bundle: &Bundle, request: &ConvertRequest, warnings: &mut Vec<String>) -> Result<Vec<Resolved>, ConvertError> {
+fn upsample_rgb(
+    bundle: &Bundle,
+    request: &ConvertRequest,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Resolved>, ConvertError> {
     if request.rgb.is_empty() {
         return Ok(Vec::new());
     }
     let Some(encoding) = request.rgb_encoding else {
-        return Err(ConvertError::Rgb("RGB inputs need --rgb-encoding linear|srgb (the values alone do not say which)".into()));
+        return Err(ConvertError::Rgb(
+            "RGB inputs need --rgb-encoding linear|srgb (the values alone do not say which)".into(),
+        ));
     };
-    let up = sharp_upsample::Upsampler::bundled("srgb-linear").map_err(|e| ConvertError::Rgb(e.to_string()))?;
+    let up = sharp_upsample::Upsampler::bundled("srgb-linear")
+        .map_err(|e| ConvertError::Rgb(e.to_string()))?;
     let wl = bundle.grid().wavelengths();
     let mut out = Vec::new();
     for spec in &request.rgb {
@@ -295,11 +422,19 @@ fn upsample_rgb(bundle: &Bundle, request: &ConvertRequest, warnings: &mut Vec<St
         }
         let (poly, residual) = up.reflectance(linear);
         if residual > 0.05 {
-            warnings.push(format!("rgb {spec}: the upsampled spectrum misses the colour by {residual:.3} ΔE76"));
+            warnings.push(format!(
+                "rgb {spec}: the upsampled spectrum misses the colour by {residual:.3} ΔE76"
+            ));
         }
         out.push(Resolved {
             name: format!("rgb({spec})"),
-            source: format!("rgb:{} {spec}; jakob-hanika c = [{:e}, {:e}, {:e}] over t = (λ - 380 nm) / 400 nm", encoding.name(), poly.c[0], poly.c[1], poly.c[2]),
+            source: format!(
+                "rgb:{} {spec}; jakob-hanika c = [{:e}, {:e}, {:e}] over t = (λ - 380 nm) / 400 nm",
+                encoding.name(),
+                poly.c[0],
+                poly.c[1],
+                poly.c[2]
+            ),
             spectrum: Some(poly.sample(&wl)),
             bundle_coefficients: None,
         });

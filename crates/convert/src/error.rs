@@ -31,7 +31,9 @@ pub enum ConvertError {
         message: String,
     },
     /// Two outputs would share a name.
-    #[error("duplicate {role} name '{name}' (from {first} and {second}): output names must be unique")]
+    #[error(
+        "duplicate {role} name '{name}' (from {first} and {second}): output names must be unique"
+    )]
     DuplicateName {
         /// `light` or `material`.
         role: &'static str,

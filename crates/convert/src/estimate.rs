@@ -6,7 +6,7 @@
 
 use crate::entry::FitEstimate;
 use sharp_bundle::Bundle;
-use sharp_colour::{delta_e_2000, xyz_to_lab, Xyz};
+use sharp_colour::{Xyz, delta_e_2000, xyz_to_lab};
 use sharp_spectra::library;
 
 /// Spectra of the bundle's partners on its grid, and whether any was reconstructed.
@@ -23,18 +23,27 @@ pub struct Partners {
 
 fn reconstruct(bundle: &Bundle, c: &[f64]) -> Vec<f64> {
     let b = &bundle.basis().basis;
-    (0..b.nrows()).map(|w| (0..c.len()).map(|j| b[(w, j)] * c[j]).sum()).collect()
+    (0..b.nrows())
+        .map(|w| (0..c.len()).map(|j| b[(w, j)] * c[j]).sum())
+        .collect()
 }
 
 /// The bundle's lights: embedded spectra, else the library illuminant of the same name, else
 /// the reconstruction from coefficients.
 pub fn bundle_lights(bundle: &Bundle) -> Partners {
     let grid = bundle.grid();
-    let mut p = Partners { names: vec![], spectra: vec![], coefficients: vec![], reconstructed: false };
+    let mut p = Partners {
+        names: vec![],
+        spectra: vec![],
+        coefficients: vec![],
+        reconstructed: false,
+    };
     for (i, l) in bundle.lights().iter().enumerate() {
         let spectrum = if let Some(s) = bundle.spectra() {
             s.lights[i].clone()
-        } else if let Some(v) = library::canonical_illuminant_name(&l.name).and_then(|n| library::illuminant(n, &grid).ok()) {
+        } else if let Some(v) = library::canonical_illuminant_name(&l.name)
+            .and_then(|n| library::illuminant(n, &grid).ok())
+        {
             v.values
         } else {
             p.reconstructed = true;
@@ -49,7 +58,12 @@ pub fn bundle_lights(bundle: &Bundle) -> Partners {
 
 /// The bundle's materials: embedded spectra, else reconstructions from coefficients.
 pub fn bundle_materials(bundle: &Bundle) -> Partners {
-    let mut p = Partners { names: vec![], spectra: vec![], coefficients: vec![], reconstructed: false };
+    let mut p = Partners {
+        names: vec![],
+        spectra: vec![],
+        coefficients: vec![],
+        reconstructed: false,
+    };
     for (i, s) in bundle.materials().iter().enumerate() {
         let spectrum = match bundle.spectra() {
             Some(f) => f.materials[i].clone(),
@@ -73,7 +87,11 @@ fn xyz(bundle: &Bundle, signal: &[f64]) -> Xyz {
             *out += c[(w, k)] * s;
         }
     }
-    Xyz { x: v[0], y: v[1], z: v[2] }
+    Xyz {
+        x: v[0],
+        y: v[1],
+        z: v[2],
+    }
 }
 
 /// ΔE00 of one bounce of light `e` on material `s` (spectra and coefficients).
@@ -87,15 +105,25 @@ pub fn one_bounce_de00(bundle: &Bundle, e: &[f64], ec: &[f64], s: &[f64], sc: &[
     let product: Vec<f64> = ec.iter().zip(sc).map(|(a, b)| a * b).collect();
     let sharp = reconstruct(bundle, &product);
     let w = white.scale(k);
-    delta_e_2000(xyz_to_lab(xyz(bundle, &exact).scale(k), w), xyz_to_lab(xyz(bundle, &sharp).scale(k), w))
+    delta_e_2000(
+        xyz_to_lab(xyz(bundle, &exact).scale(k), w),
+        xyz_to_lab(xyz(bundle, &sharp).scale(k), w),
+    )
 }
 
 fn summarise(errors: Vec<(f64, &str)>, reconstructed: bool) -> FitEstimate {
     let n = errors.len();
-    let (max, worst) = errors.iter().fold((0.0f64, ""), |acc, (e, name)| if *e > acc.0 { (*e, name) } else { acc });
+    let (max, worst) = errors.iter().fold(
+        (0.0f64, ""),
+        |acc, (e, name)| if *e > acc.0 { (*e, name) } else { acc },
+    );
     FitEstimate {
         max_de00: max,
-        mean_de00: if n > 0 { errors.iter().map(|e| e.0).sum::<f64>() / n as f64 } else { 0.0 },
+        mean_de00: if n > 0 {
+            errors.iter().map(|e| e.0).sum::<f64>() / n as f64
+        } else {
+            0.0
+        },
         partners: n,
         worst_partner: worst.to_string(),
         partners_reconstructed: reconstructed,
@@ -105,7 +133,12 @@ fn summarise(errors: Vec<(f64, &str)>, reconstructed: bool) -> FitEstimate {
 /// Estimate for a material (spectrum `s`, coefficients `sc`) under every bundle light.
 pub fn material_estimate(bundle: &Bundle, lights: &Partners, s: &[f64], sc: &[f64]) -> FitEstimate {
     let errors = (0..lights.names.len())
-        .map(|i| (one_bounce_de00(bundle, &lights.spectra[i], &lights.coefficients[i], s, sc), lights.names[i].as_str()))
+        .map(|i| {
+            (
+                one_bounce_de00(bundle, &lights.spectra[i], &lights.coefficients[i], s, sc),
+                lights.names[i].as_str(),
+            )
+        })
         .collect();
     summarise(errors, lights.reconstructed)
 }
@@ -113,7 +146,18 @@ pub fn material_estimate(bundle: &Bundle, lights: &Partners, s: &[f64], sc: &[f6
 /// Estimate for a light (spectrum `e`, coefficients `ec`) on every bundle material.
 pub fn light_estimate(bundle: &Bundle, materials: &Partners, e: &[f64], ec: &[f64]) -> FitEstimate {
     let errors = (0..materials.names.len())
-        .map(|i| (one_bounce_de00(bundle, e, ec, &materials.spectra[i], &materials.coefficients[i]), materials.names[i].as_str()))
+        .map(|i| {
+            (
+                one_bounce_de00(
+                    bundle,
+                    e,
+                    ec,
+                    &materials.spectra[i],
+                    &materials.coefficients[i],
+                ),
+                materials.names[i].as_str(),
+            )
+        })
         .collect();
     summarise(errors, materials.reconstructed)
 }

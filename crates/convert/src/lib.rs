@@ -23,11 +23,11 @@ mod rgb;
 pub mod table;
 pub mod texture;
 
-pub use convert::{convert, default_texture_dir, is_up_to_date, ConvertOutput, ConvertRequest};
+pub use convert::{ConvertOutput, ConvertRequest, convert, default_texture_dir, is_up_to_date};
 pub use entry::{Entry, FitEstimate, Role};
 pub use error::ConvertError;
 pub use estimate::one_bounce_de00;
-pub use manifest::{sha256_hex, BundleRef, InputRef, Manifest};
+pub use manifest::{BundleRef, InputRef, Manifest, sha256_hex};
 pub use projector::Projector;
-pub use rgb::{parse_rgb, RgbEncoding};
+pub use rgb::{RgbEncoding, parse_rgb};
 pub use table::{TableFormat, TextureRecord};

@@ -57,7 +57,10 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 
 /// SHA-256 of a file.
 pub fn sha256_file(path: &Path) -> Result<String, crate::ConvertError> {
-    let bytes = std::fs::read(path).map_err(|source| crate::ConvertError::Io { path: path.to_path_buf(), source })?;
+    let bytes = std::fs::read(path).map_err(|source| crate::ConvertError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     Ok(sha256_hex(&bytes))
 }
 
@@ -65,7 +68,15 @@ impl InputRef {
     /// The reference for `spec`: hashed when it names an existing file.
     pub fn new(role: &str, spec: &str) -> Result<InputRef, crate::ConvertError> {
         let p = Path::new(spec);
-        let sha256 = if p.is_file() { Some(sha256_file(p)?) } else { None };
-        Ok(InputRef { role: role.to_string(), spec: spec.to_string(), sha256 })
+        let sha256 = if p.is_file() {
+            Some(sha256_file(p)?)
+        } else {
+            None
+        };
+        Ok(InputRef {
+            role: role.to_string(),
+            spec: spec.to_string(),
+            sha256,
+        })
     }
 }

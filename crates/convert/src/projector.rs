@@ -37,7 +37,11 @@ impl Projector {
 
     /// Coefficients of one spectrum (length n).
     pub fn project(&self, spectrum: &[f64]) -> Vec<f64> {
-        assert_eq!(spectrum.len(), self.n(), "Projector::project: spectrum length");
+        assert_eq!(
+            spectrum.len(),
+            self.n(),
+            "Projector::project: spectrum length"
+        );
         let mut out = vec![0.0; self.m()];
         self.project_into(spectrum, &mut out);
         out
@@ -46,7 +50,11 @@ impl Projector {
     /// Coefficients of one spectrum into `out` (length m): one matrix-vector product.
     pub fn project_into(&self, spectrum: &[f64], out: &mut [f64]) {
         let n = self.n();
-        assert_eq!(spectrum.len(), n, "Projector::project_into: spectrum length");
+        assert_eq!(
+            spectrum.len(),
+            n,
+            "Projector::project_into: spectrum length"
+        );
         for (j, o) in out.iter_mut().enumerate() {
             let row = self.pinv.row(j);
             *o = (0..n).map(|k| row[k] * spectrum[k]).sum();
@@ -58,9 +66,17 @@ impl Projector {
     /// m x N columns out), so the cost per spectrum is a few hundred fused multiply-adds.
     pub fn project_batch(&self, spectra: &[f64], out: &mut [f64]) {
         let (m, n) = (self.m(), self.n());
-        assert_eq!(spectra.len() % n, 0, "Projector::project_batch: not a whole number of spectra");
+        assert_eq!(
+            spectra.len() % n,
+            0,
+            "Projector::project_batch: not a whole number of spectra"
+        );
         let count = spectra.len() / n;
-        assert_eq!(out.len(), count * m, "Projector::project_batch: output length");
+        assert_eq!(
+            out.len(),
+            count * m,
+            "Projector::project_batch: output length"
+        );
         let s = DMatrixView::from_slice(spectra, n, count);
         let mut c = DMatrixViewMut::from_slice(out, m, count);
         c.gemm(1.0, &self.pinv, &s, 0.0);
@@ -76,7 +92,9 @@ mod tests {
         let (m, n) = (5, 13);
         let pinv = DMatrix::from_fn(m, n, |r, c| ((r * 31 + c * 17) % 11) as f64 / 7.0 - 0.6);
         let p = Projector::new(pinv.clone());
-        let spectra: Vec<f64> = (0..n * 40).map(|i| ((i * 7919) % 101) as f64 / 100.0).collect();
+        let spectra: Vec<f64> = (0..n * 40)
+            .map(|i| ((i * 7919) % 101) as f64 / 100.0)
+            .collect();
         let mut batch = vec![0.0; m * 40];
         p.project_batch(&spectra, &mut batch);
         for k in 0..40 {

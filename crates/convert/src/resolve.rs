@@ -2,11 +2,11 @@
 //! of a light or material inside the bundle, a file any `sharp_spectra` reader reads, or a
 //! library name (an illuminant such as `D65`, a reflectance set such as `colorchecker24`).
 
-use crate::entry::Role;
 use crate::ConvertError;
+use crate::entry::Role;
 use sharp_bundle::Bundle;
 use sharp_spectra::ingest::IngestOptions;
-use sharp_spectra::{library, load, Diagnostic, SpectrumKind};
+use sharp_spectra::{Diagnostic, SpectrumKind, library, load};
 use std::path::Path;
 
 /// A spectrum an input spec resolved to.
@@ -22,12 +22,21 @@ pub struct Resolved {
 }
 
 fn diagnostics_text(ds: &[Diagnostic]) -> String {
-    ds.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n")
+    ds.iter()
+        .map(|d| d.to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// Resolves one spec of `role`. Warnings (resampling, clamping, ...) are appended to
 /// `warnings`; under `strict` the spectra reader already turned them into errors.
-pub fn resolve(bundle: &Bundle, role: Role, spec: &str, strict: bool, warnings: &mut Vec<String>) -> Result<Vec<Resolved>, ConvertError> {
+pub fn resolve(
+    bundle: &Bundle,
+    role: Role,
+    spec: &str,
+    strict: bool,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Resolved>, ConvertError> {
     let grid = bundle.grid();
     let table = match role {
         Role::Light => bundle.lights(),
@@ -49,40 +58,68 @@ pub fn resolve(bundle: &Bundle, role: Role, spec: &str, strict: bool, warnings: 
         Role::Light => SpectrumKind::Illuminant,
         Role::Material => SpectrumKind::Reflectance,
     };
-    let opts = IngestOptions { strict, ..IngestOptions::for_kind(kind) };
+    let opts = IngestOptions {
+        strict,
+        ..IngestOptions::for_kind(kind)
+    };
     let path = Path::new(spec);
     if path.is_file() {
         let report = load::load_file(path, &grid, &opts);
         if report.has_errors() {
-            return Err(ConvertError::Input { spec: spec.to_string(), message: format!("cannot be read:\n{}", diagnostics_text(&report.diagnostics)) });
+            return Err(ConvertError::Input {
+                spec: spec.to_string(),
+                message: format!("cannot be read:\n{}", diagnostics_text(&report.diagnostics)),
+            });
         }
         warnings.extend(report.diagnostics.iter().map(|d| d.to_string()));
         if report.spectra.is_empty() {
-            return Err(ConvertError::Input { spec: spec.to_string(), message: "the file holds no spectra".into() });
+            return Err(ConvertError::Input {
+                spec: spec.to_string(),
+                message: "the file holds no spectra".into(),
+            });
         }
         return Ok(report
             .spectra
             .into_iter()
-            .map(|s| Resolved { name: s.name, source: format!("file:{spec}"), spectrum: Some(s.values), bundle_coefficients: None })
+            .map(|s| Resolved {
+                name: s.name,
+                source: format!("file:{spec}"),
+                spectrum: Some(s.values),
+                bundle_coefficients: None,
+            })
             .collect());
     }
-    let lib = |e: library::LibraryError| ConvertError::Input { spec: spec.to_string(), message: e.to_string() };
+    let lib = |e: library::LibraryError| ConvertError::Input {
+        spec: spec.to_string(),
+        message: e.to_string(),
+    };
     match role {
         Role::Light => {
             if let Some(name) = library::canonical_illuminant_name(spec) {
                 let (s, w) = library::illuminant_with_warnings(name, &grid, strict).map_err(lib)?;
                 warnings.extend(w.iter().map(|d| format!("{name}: {d}")));
-                return Ok(vec![Resolved { name: name.to_string(), source: format!("library:{name}"), spectrum: Some(s.values), bundle_coefficients: None }]);
+                return Ok(vec![Resolved {
+                    name: name.to_string(),
+                    source: format!("library:{name}"),
+                    spectrum: Some(s.values),
+                    bundle_coefficients: None,
+                }]);
             }
         }
         Role::Material => {
             if let Some(name) = library::canonical_reflectance_set_name(spec) {
-                let (set, w) = library::reflectances_with_warnings(name, &grid, strict).map_err(lib)?;
+                let (set, w) =
+                    library::reflectances_with_warnings(name, &grid, strict).map_err(lib)?;
                 warnings.extend(w.iter().map(|d| format!("{name}: {d}")));
                 return Ok(set
                     .spectra
                     .into_iter()
-                    .map(|s| Resolved { name: s.name, source: format!("library:{name}"), spectrum: Some(s.values), bundle_coefficients: None })
+                    .map(|s| Resolved {
+                        name: s.name,
+                        source: format!("library:{name}"),
+                        spectrum: Some(s.values),
+                        bundle_coefficients: None,
+                    })
                     .collect());
             }
         }
@@ -98,8 +135,16 @@ pub fn resolve(bundle: &Bundle, role: Role, spec: &str, strict: bool, warnings: 
             "not a {} of the bundle ({}{}), not a file, and not a library {} ({})",
             role.name(),
             known.join(", "),
-            if table.len() > known.len() { ", ..." } else { "" },
-            if role == Role::Light { "illuminant" } else { "reflectance set" },
+            if table.len() > known.len() {
+                ", ..."
+            } else {
+                ""
+            },
+            if role == Role::Light {
+                "illuminant"
+            } else {
+                "reflectance set"
+            },
             library_names.join(", ")
         ),
     })

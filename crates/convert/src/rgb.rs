@@ -33,14 +33,22 @@ impl RgbEncoding {
 
 /// Parses `r,g,b` (three finite numbers).
 pub fn parse_rgb(spec: &str) -> Result<[f64; 3], ConvertError> {
-    let bad = |m: String| ConvertError::Input { spec: spec.to_string(), message: m };
+    let bad = |m: String| ConvertError::Input {
+        spec: spec.to_string(),
+        message: m,
+    };
     let parts: Vec<&str> = spec.split(',').map(str::trim).collect();
     if parts.len() != 3 {
-        return Err(bad(format!("expected three comma-separated numbers r,g,b, found {} value(s)", parts.len())));
+        return Err(bad(format!(
+            "expected three comma-separated numbers r,g,b, found {} value(s)",
+            parts.len()
+        )));
     }
     let mut out = [0.0; 3];
     for (i, p) in parts.iter().enumerate() {
-        let v: f64 = p.parse().map_err(|_| bad(format!("component {} ('{p}') is not a number", i + 1)))?;
+        let v: f64 = p
+            .parse()
+            .map_err(|_| bad(format!("component {} ('{p}') is not a number", i + 1)))?;
         if !v.is_finite() {
             return Err(bad(format!("component {} is not finite", i + 1)));
         }

@@ -79,7 +79,13 @@ fn json_entries(entries: &[Entry], role: Role) -> Vec<JsonEntry<'_>> {
     entries
         .iter()
         .filter(|e| e.role == role)
-        .map(|e| JsonEntry { name: &e.name, source: &e.source, in_fit: e.in_fit, coefficients: &e.coefficients, estimate: &e.estimate })
+        .map(|e| JsonEntry {
+            name: &e.name,
+            source: &e.source,
+            in_fit: e.in_fit,
+            coefficients: &e.coefficients,
+            estimate: &e.estimate,
+        })
         .collect()
 }
 
@@ -92,7 +98,13 @@ fn csv_field(s: &str) -> String {
 }
 
 /// Encodes the table. `entries` are written lights first, then materials, each in input order.
-pub fn encode(format: TableFormat, manifest: &Manifest, m: usize, entries: &[Entry], textures: &[TextureRecord]) -> Vec<u8> {
+pub fn encode(
+    format: TableFormat,
+    manifest: &Manifest,
+    m: usize,
+    entries: &[Entry],
+    textures: &[TextureRecord],
+) -> Vec<u8> {
     match format {
         TableFormat::Json => {
             let t = JsonTable {
@@ -118,7 +130,13 @@ pub fn encode(format: TableFormat, manifest: &Manifest, m: usize, entries: &[Ent
             s.push('\n');
             for role in [Role::Light, Role::Material] {
                 for e in entries.iter().filter(|e| e.role == role) {
-                    s.push_str(&format!("{},{},{},{}", role.name(), csv_field(&e.name), csv_field(&e.source), e.in_fit));
+                    s.push_str(&format!(
+                        "{},{},{},{}",
+                        role.name(),
+                        csv_field(&e.name),
+                        csv_field(&e.source),
+                        e.in_fit
+                    ));
                     for c in &e.coefficients {
                         s.push_str(&format!(",{c:?}"));
                     }
@@ -126,7 +144,10 @@ pub fn encode(format: TableFormat, manifest: &Manifest, m: usize, entries: &[Ent
                 }
             }
             for t in textures {
-                s.push_str(&format!("# texture: {} -> {} ({} x {})\n", t.input, t.output, t.width, t.height));
+                s.push_str(&format!(
+                    "# texture: {} -> {} ({} x {})\n",
+                    t.input, t.output, t.width, t.height
+                ));
             }
             s.into_bytes()
         }
@@ -176,8 +197,16 @@ pub fn read_manifest(bytes: &[u8]) -> Option<Manifest> {
 /// True when every coefficient texture a JSON table lists exists (CSV and binary tables list
 /// no texture paths in a machine-readable form, so for them this is true).
 pub fn texture_outputs_exist(bytes: &[u8]) -> bool {
-    let Ok(v) = serde_json::from_slice::<serde_json::Value>(bytes) else { return true };
-    v.get("textures").and_then(|t| t.as_array()).map_or(true, |t| {
-        t.iter().all(|r| r.get("output").and_then(|o| o.as_str()).is_some_and(|o| std::path::Path::new(o).is_file()))
-    })
+    let Ok(v) = serde_json::from_slice::<serde_json::Value>(bytes) else {
+        return true;
+    };
+    v.get("textures")
+        .and_then(|t| t.as_array())
+        .map_or(true, |t| {
+            t.iter().all(|r| {
+                r.get("output")
+                    .and_then(|o| o.as_str())
+                    .is_some_and(|o| std::path::Path::new(o).is_file())
+            })
+        })
 }

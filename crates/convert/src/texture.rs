@@ -7,12 +7,15 @@
 //! `sharp_spectra::resample::to_grid` (linear in the values) is applied once to unit impulses
 //! to build an n x w matrix W; every pixel is then `pinv * W * v`, one m x w product.
 
-use crate::rgb::RgbEncoding;
 use crate::ConvertError;
-use exr::prelude::{read_first_flat_layer_from_file, AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, SmallVec, WritableImage};
+use crate::rgb::RgbEncoding;
+use exr::prelude::{
+    AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, SmallVec,
+    WritableImage, read_first_flat_layer_from_file,
+};
 use sharp_bundle::Bundle;
-use sharp_spectra::resample::{to_grid, ResampleOptions};
 use sharp_spectra::TabulatedSpectrum;
+use sharp_spectra::resample::{ResampleOptions, to_grid};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -43,7 +46,10 @@ pub struct CoefficientImage {
 }
 
 fn texture_err(path: &Path, message: impl Into<String>) -> ConvertError {
-    ConvertError::Texture { path: path.to_path_buf(), message: message.into() }
+    ConvertError::Texture {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
 }
 
 /// The wavelength in a channel or file name: a number directly followed by `nm` (`400nm`,
@@ -74,12 +80,16 @@ pub fn wavelength_from_name(name: &str) -> Option<f64> {
 }
 
 fn read_exr(path: &Path) -> Result<Image<Layer<AnyChannels<FlatSamples>>>, ConvertError> {
-    read_first_flat_layer_from_file(path).map_err(|e| texture_err(path, format!("cannot read OpenEXR: {e}")))
+    read_first_flat_layer_from_file(path)
+        .map_err(|e| texture_err(path, format!("cannot read OpenEXR: {e}")))
 }
 
 /// Reads a multispectral OpenEXR: every channel whose name holds a wavelength (`400nm`) is a
 /// band; other channels (e.g. `A`) are ignored with a warning.
-pub fn read_spectral_exr(path: &Path, warnings: &mut Vec<String>) -> Result<SpectralImage, ConvertError> {
+pub fn read_spectral_exr(
+    path: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<SpectralImage, ConvertError> {
     let image = read_exr(path)?;
     let layer = &image.layer_data;
     let (width, height) = (layer.size.width(), layer.size.height());
@@ -88,7 +98,10 @@ pub fn read_spectral_exr(path: &Path, warnings: &mut Vec<String>) -> Result<Spec
         let name = ch.name.to_string();
         match wavelength_from_name(&name) {
             Some(nm) => bands.push((nm, ch.sample_data.values_as_f32().map(f64::from).collect())),
-            None => warnings.push(format!("{}: channel '{name}' has no wavelength in its name and is ignored", path.display())),
+            None => warnings.push(format!(
+                "{}: channel '{name}' has no wavelength in its name and is ignored",
+                path.display()
+            )),
         }
     }
     assemble(path, width, height, bands)
@@ -97,16 +110,31 @@ pub fn read_spectral_exr(path: &Path, warnings: &mut Vec<String>) -> Result<Spec
 /// Reads a stack of single-channel images (OpenEXR, or 8/16-bit grey PNG scaled to 0..1),
 /// each with its wavelength in the file name.
 pub fn read_spectral_stack(paths: &[PathBuf]) -> Result<SpectralImage, ConvertError> {
-    let first = paths.first().ok_or_else(|| ConvertError::Input { spec: "--spectral-stack".into(), message: "no files".into() })?;
+    let first = paths.first().ok_or_else(|| ConvertError::Input {
+        spec: "--spectral-stack".into(),
+        message: "no files".into(),
+    })?;
     let mut bands = Vec::new();
     let mut size = None;
     for p in paths {
-        let stem = p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        let nm = wavelength_from_name(&stem).ok_or_else(|| texture_err(p, "no wavelength (e.g. `_550nm`) in the file name"))?;
+        let stem = p
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let nm = wavelength_from_name(&stem)
+            .ok_or_else(|| texture_err(p, "no wavelength (e.g. `_550nm`) in the file name"))?;
         let (w, h, values) = read_single_channel(p)?;
         match size {
             None => size = Some((w, h)),
-            Some(s) if s != (w, h) => return Err(texture_err(p, format!("{w} x {h} pixels, the first image of the stack has {} x {}", s.0, s.1))),
+            Some(s) if s != (w, h) => {
+                return Err(texture_err(
+                    p,
+                    format!(
+                        "{w} x {h} pixels, the first image of the stack has {} x {}",
+                        s.0, s.1
+                    ),
+                ));
+            }
             _ => {}
         }
         bands.push((nm, values));
@@ -119,22 +147,46 @@ fn read_single_channel(path: &Path) -> Result<(usize, usize, Vec<f64>), ConvertE
     if is_png(path) {
         let (w, h, channels, values) = read_png(path)?;
         if channels != 1 {
-            return Err(texture_err(path, format!("a spectral stack needs grey images, this PNG has {channels} channels")));
+            return Err(texture_err(
+                path,
+                format!("a spectral stack needs grey images, this PNG has {channels} channels"),
+            ));
         }
         return Ok((w, h, values));
     }
     let image = read_exr(path)?;
     let layer = &image.layer_data;
     if layer.channel_data.list.len() != 1 {
-        return Err(texture_err(path, format!("a spectral stack needs single-channel images, this one has {}", layer.channel_data.list.len())));
+        return Err(texture_err(
+            path,
+            format!(
+                "a spectral stack needs single-channel images, this one has {}",
+                layer.channel_data.list.len()
+            ),
+        ));
     }
-    let v = layer.channel_data.list[0].sample_data.values_as_f32().map(f64::from).collect();
+    let v = layer.channel_data.list[0]
+        .sample_data
+        .values_as_f32()
+        .map(f64::from)
+        .collect();
     Ok((layer.size.width(), layer.size.height(), v))
 }
 
-fn assemble(path: &Path, width: usize, height: usize, mut bands: Vec<(f64, Vec<f64>)>) -> Result<SpectralImage, ConvertError> {
+fn assemble(
+    path: &Path,
+    width: usize,
+    height: usize,
+    mut bands: Vec<(f64, Vec<f64>)>,
+) -> Result<SpectralImage, ConvertError> {
     if bands.len() < 2 {
-        return Err(texture_err(path, format!("{} wavelength channel(s): a spectral texture needs at least 2 (named like `400nm`)", bands.len())));
+        return Err(texture_err(
+            path,
+            format!(
+                "{} wavelength channel(s): a spectral texture needs at least 2 (named like `400nm`)",
+                bands.len()
+            ),
+        ));
     }
     bands.sort_by(|a, b| a.0.total_cmp(&b.0));
     for w in bands.windows(2) {
@@ -148,30 +200,60 @@ fn assemble(path: &Path, width: usize, height: usize, mut bands: Vec<(f64, Vec<f
     for (k, (nm, values)) in bands.iter().enumerate() {
         for (p, v) in values.iter().enumerate() {
             if !v.is_finite() {
-                return Err(texture_err(path, format!("pixel ({}, {}) of the {nm} nm channel is not finite", p % width, p / width)));
+                return Err(texture_err(
+                    path,
+                    format!(
+                        "pixel ({}, {}) of the {nm} nm channel is not finite",
+                        p % width,
+                        p / width
+                    ),
+                ));
             }
             pixels[p * nw + k] = *v;
         }
     }
-    Ok(SpectralImage { width, height, wavelengths: bands.into_iter().map(|b| b.0).collect(), pixels })
+    Ok(SpectralImage {
+        width,
+        height,
+        wavelengths: bands.into_iter().map(|b| b.0).collect(),
+        pixels,
+    })
 }
 
 /// Converts a multispectral image with `bundle`; resampling warnings go to `warnings`.
-pub fn spectral_to_coefficients(path: &Path, image: &SpectralImage, bundle: &Bundle, strict: bool, warnings: &mut Vec<String>) -> Result<CoefficientImage, ConvertError> {
+pub fn spectral_to_coefficients(
+    path: &Path,
+    image: &SpectralImage,
+    bundle: &Bundle,
+    strict: bool,
+    warnings: &mut Vec<String>,
+) -> Result<CoefficientImage, ConvertError> {
     let grid = bundle.grid();
     let (n, nw, m) = (grid.len(), image.wavelengths.len(), bundle.m());
     // W: n x nw, column k = the grid spectrum of a unit impulse at wavelength k. The impulse
     // rides on a constant 1 (and the constant's own resampling is subtracted) because the
     // resampler clamps Sprague undershoot of non-negative data to 0, which would cut the
     // negative lobes of a bare impulse and make W wrong for every pixel.
-    let opts = ResampleOptions { strict, ..Default::default() };
-    let resample = |values: Vec<f64>| -> Result<(Vec<f64>, Vec<sharp_spectra::Diagnostic>), ConvertError> {
-        let t = TabulatedSpectrum { name: format!("{}", path.display()), wavelengths_nm: image.wavelengths.clone(), values };
-        let (s, d) = to_grid(&t, &grid, &opts).map_err(|e| texture_err(path, e.to_string()))?;
-        Ok((s.values, d))
+    let opts = ResampleOptions {
+        strict,
+        ..Default::default()
     };
+    let resample =
+        |values: Vec<f64>| -> Result<(Vec<f64>, Vec<sharp_spectra::Diagnostic>), ConvertError> {
+            let t = TabulatedSpectrum {
+                name: format!("{}", path.display()),
+                wavelengths_nm: image.wavelengths.clone(),
+                values,
+            };
+            let (s, d) = to_grid(&t, &grid, &opts).map_err(|e| texture_err(path, e.to_string()))?;
+            Ok((s.values, d))
+        };
     let (base, diags) = resample(vec![1.0; nw])?;
-    warnings.extend(diags.iter().map(|d| format!("{}: {}", path.display(), d.message)));
+    warnings.extend(
+        diags
+            .iter()
+            .map(|d| format!("{}: {}", path.display(), d.message)),
+    );
     let mut w = nalgebra::DMatrix::zeros(n, nw);
     for k in 0..nw {
         let mut values = vec![1.0; nw];
@@ -190,36 +272,67 @@ pub fn spectral_to_coefficients(path: &Path, image: &SpectralImage, bundle: &Bun
         *o = *c as f32;
     }
     if data.iter().any(|v| !v.is_finite()) {
-        return Err(texture_err(path, "coefficients overflow f32 (pixel values too large)"));
+        return Err(texture_err(
+            path,
+            "coefficients overflow f32 (pixel values too large)",
+        ));
     }
-    Ok(CoefficientImage { width: image.width, height: image.height, m, data })
+    Ok(CoefficientImage {
+        width: image.width,
+        height: image.height,
+        m,
+        data,
+    })
 }
 
 fn is_png(path: &Path) -> bool {
-    path.extension().map(|e| e.eq_ignore_ascii_case("png")).unwrap_or(false)
+    path.extension()
+        .map(|e| e.eq_ignore_ascii_case("png"))
+        .unwrap_or(false)
 }
 
 /// (width, height, channels, values 0..1 channel-interleaved) of an 8- or 16-bit PNG.
 fn read_png(path: &Path) -> Result<(usize, usize, usize, Vec<f64>), ConvertError> {
-    let file = std::fs::File::open(path).map_err(|source| ConvertError::Io { path: path.to_path_buf(), source })?;
+    let file = std::fs::File::open(path).map_err(|source| ConvertError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
     decoder.set_transformations(png::Transformations::EXPAND);
-    let mut reader = decoder.read_info().map_err(|e| texture_err(path, format!("cannot read PNG: {e}")))?;
+    let mut reader = decoder
+        .read_info()
+        .map_err(|e| texture_err(path, format!("cannot read PNG: {e}")))?;
     let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).map_err(|e| texture_err(path, format!("cannot decode PNG: {e}")))?;
+    let info = reader
+        .next_frame(&mut buf)
+        .map_err(|e| texture_err(path, format!("cannot decode PNG: {e}")))?;
     let channels = info.color_type.samples();
     let (w, h) = (info.width as usize, info.height as usize);
     let values: Vec<f64> = match info.bit_depth {
-        png::BitDepth::Sixteen => buf[..info.buffer_size()].chunks_exact(2).map(|c| u16::from_be_bytes([c[0], c[1]]) as f64 / 65535.0).collect(),
-        png::BitDepth::Eight => buf[..info.buffer_size()].iter().map(|&v| v as f64 / 255.0).collect(),
-        other => return Err(texture_err(path, format!("unsupported PNG bit depth {other:?}"))),
+        png::BitDepth::Sixteen => buf[..info.buffer_size()]
+            .chunks_exact(2)
+            .map(|c| u16::from_be_bytes([c[0], c[1]]) as f64 / 65535.0)
+            .collect(),
+        png::BitDepth::Eight => buf[..info.buffer_size()]
+            .iter()
+            .map(|&v| v as f64 / 255.0)
+            .collect(),
+        other => {
+            return Err(texture_err(
+                path,
+                format!("unsupported PNG bit depth {other:?}"),
+            ));
+        }
     };
     Ok((w, h, channels, values))
 }
 
 /// Reads an RGB texture (PNG: grey, grey+alpha, RGB or RGBA; EXR: channels R, G, B) as
 /// linear RGB, decoding with `encoding`. Returns (width, height, pixel-major RGB).
-pub fn read_rgb_texture(path: &Path, encoding: RgbEncoding) -> Result<(usize, usize, Vec<[f64; 3]>), ConvertError> {
+pub fn read_rgb_texture(
+    path: &Path,
+    encoding: RgbEncoding,
+) -> Result<(usize, usize, Vec<[f64; 3]>), ConvertError> {
     let (w, h, rgb) = if is_png(path) {
         let (w, h, channels, v) = read_png(path)?;
         let rgb: Vec<[f64; 3]> = v
@@ -234,19 +347,37 @@ pub fn read_rgb_texture(path: &Path, encoding: RgbEncoding) -> Result<(usize, us
         let image = read_exr(path)?;
         let layer = &image.layer_data;
         let find = |n: &str| {
-            layer.channel_data.list.iter().find(|c| c.name.to_string().eq_ignore_ascii_case(n) || c.name.to_string().to_ascii_lowercase().ends_with(&format!(".{}", n.to_ascii_lowercase())))
+            layer.channel_data.list.iter().find(|c| {
+                c.name.to_string().eq_ignore_ascii_case(n)
+                    || c.name
+                        .to_string()
+                        .to_ascii_lowercase()
+                        .ends_with(&format!(".{}", n.to_ascii_lowercase()))
+            })
         };
         let (Some(r), Some(g), Some(b)) = (find("R"), find("G"), find("B")) else {
-            return Err(texture_err(path, "an RGB OpenEXR needs channels R, G and B"));
+            return Err(texture_err(
+                path,
+                "an RGB OpenEXR needs channels R, G and B",
+            ));
         };
-        let (r, g, b): (Vec<f32>, Vec<f32>, Vec<f32>) = (r.sample_data.values_as_f32().collect(), g.sample_data.values_as_f32().collect(), b.sample_data.values_as_f32().collect());
-        let rgb = (0..r.len()).map(|i| [r[i] as f64, g[i] as f64, b[i] as f64]).collect();
+        let (r, g, b): (Vec<f32>, Vec<f32>, Vec<f32>) = (
+            r.sample_data.values_as_f32().collect(),
+            g.sample_data.values_as_f32().collect(),
+            b.sample_data.values_as_f32().collect(),
+        );
+        let rgb = (0..r.len())
+            .map(|i| [r[i] as f64, g[i] as f64, b[i] as f64])
+            .collect();
         (layer.size.width(), layer.size.height(), rgb)
     };
     let mut out = Vec::with_capacity(rgb.len());
     for (i, p) in rgb.into_iter().enumerate() {
         if p.iter().any(|v| !v.is_finite()) {
-            return Err(texture_err(path, format!("pixel ({}, {}) is not finite", i % w, i / w)));
+            return Err(texture_err(
+                path,
+                format!("pixel ({}, {}) is not finite", i % w, i / w),
+            ));
         }
         out.push(p.map(|v| encoding.decode(v)));
     }
@@ -255,7 +386,14 @@ pub fn read_rgb_texture(path: &Path, encoding: RgbEncoding) -> Result<(usize, us
 
 /// Converts linear RGB pixels: Jakob-Hanika upsampling (each distinct colour once), then
 /// projection. Returns the image and the number of pixels clamped into [0, 1].
-pub fn rgb_to_coefficients(path: &Path, width: usize, height: usize, rgb: &[[f64; 3]], up: &sharp_upsample::Upsampler, bundle: &Bundle) -> Result<(CoefficientImage, usize), ConvertError> {
+pub fn rgb_to_coefficients(
+    path: &Path,
+    width: usize,
+    height: usize,
+    rgb: &[[f64; 3]],
+    up: &sharp_upsample::Upsampler,
+    bundle: &Bundle,
+) -> Result<(CoefficientImage, usize), ConvertError> {
     let m = bundle.m();
     let wl = bundle.grid().wavelengths();
     let mut cache: HashMap<[u64; 3], Vec<f32>> = HashMap::new();
@@ -268,14 +406,26 @@ pub fn rgb_to_coefficients(path: &Path, width: usize, height: usize, rgb: &[[f64
         let key = p.map(|v| v.clamp(0.0, 1.0).to_bits());
         let c = cache.entry(key).or_insert_with(|| {
             let (poly, _) = up.reflectance(p.map(|v| v.clamp(0.0, 1.0)));
-            bundle.project(&poly.sample(&wl)).into_iter().map(|v| v as f32).collect()
+            bundle
+                .project(&poly.sample(&wl))
+                .into_iter()
+                .map(|v| v as f32)
+                .collect()
         });
         data.extend_from_slice(c);
     }
     if data.iter().any(|v| !v.is_finite()) {
         return Err(texture_err(path, "non-finite coefficients"));
     }
-    Ok((CoefficientImage { width, height, m, data }, clamped))
+    Ok((
+        CoefficientImage {
+            width,
+            height,
+            m,
+            data,
+        },
+        clamped,
+    ))
 }
 
 /// Encodes a coefficient image as an OpenEXR with channels `sharp.0` ... `sharp.{m-1}` (f32,
@@ -295,6 +445,9 @@ pub fn encode_coefficient_exr(image: &CoefficientImage) -> Result<Vec<u8>, Strin
         AnyChannels::sort(SmallVec::from_vec(channels)),
     );
     let mut buf = std::io::Cursor::new(Vec::new());
-    Image::from_layer(layer).write().to_buffered(&mut buf).map_err(|e| format!("cannot encode OpenEXR: {e}"))?;
+    Image::from_layer(layer)
+        .write()
+        .to_buffered(&mut buf)
+        .map_err(|e| format!("cannot encode OpenEXR: {e}"))?;
     Ok(buf.into_inner())
 }

@@ -4,8 +4,8 @@
 
 use crate::UpsampleError;
 use nalgebra::{Matrix3, Vector3};
-use sharp_colour::{xyz_to_lab, Lab, Observer, RgbSpace, Xyz};
-use sharp_spectra::{library, Grid};
+use sharp_colour::{Lab, Observer, RgbSpace, Xyz, xyz_to_lab};
+use sharp_spectra::{Grid, library};
 
 /// Precomputed weights `w_k(λ) = cmf_k(λ) E(λ) / Σ ȳ E` for one space.
 #[derive(Clone, Debug)]
@@ -28,17 +28,30 @@ impl SpaceColorimetry {
     /// Colorimetry of `space` (`srgb-linear` or `rec2020`; both have a D65 white, whose SPD
     /// the library holds). ACEScg's white is D60, which the library does not hold.
     pub fn new(space: &str) -> Result<SpaceColorimetry, UpsampleError> {
-        let rgb = RgbSpace::by_name(space).ok_or_else(|| UpsampleError::UnsupportedSpace(space.to_string()))?;
+        let rgb = RgbSpace::by_name(space)
+            .ok_or_else(|| UpsampleError::UnsupportedSpace(space.to_string()))?;
         let illuminant = match rgb.name.as_str() {
             "srgb-linear" | "rec2020" => "D65",
-            other => return Err(UpsampleError::UnsupportedSpace(format!("{other} (its white illuminant SPD is not in the library)"))),
+            other => {
+                return Err(UpsampleError::UnsupportedSpace(format!(
+                    "{other} (its white illuminant SPD is not in the library)"
+                )));
+            }
         };
         let grid = Grid::new(380.0, 780.0, 5.0).expect("valid grid");
         let observer = Observer::cie1931_2(&grid);
-        let e = library::illuminant(illuminant, &grid).map_err(|e| UpsampleError::Data(e.to_string()))?.values;
+        let e = library::illuminant(illuminant, &grid)
+            .map_err(|e| UpsampleError::Data(e.to_string()))?
+            .values;
         let norm: f64 = observer.y_bar.iter().zip(&e).map(|(y, e)| y * e).sum();
         let weights = (0..grid.len())
-            .map(|i| [observer.x_bar[i] * e[i] / norm, observer.y_bar[i] * e[i] / norm, observer.z_bar[i] * e[i] / norm])
+            .map(|i| {
+                [
+                    observer.x_bar[i] * e[i] / norm,
+                    observer.y_bar[i] * e[i] / norm,
+                    observer.z_bar[i] * e[i] / norm,
+                ]
+            })
             .collect();
         Ok(SpaceColorimetry {
             space: rgb.name.clone(),
@@ -59,13 +72,21 @@ impl SpaceColorimetry {
                 v[k] += w[k] * s;
             }
         }
-        Xyz { x: v[0], y: v[1], z: v[2] }
+        Xyz {
+            x: v[0],
+            y: v[1],
+            z: v[2],
+        }
     }
 
     /// XYZ of linear RGB.
     pub fn rgb_xyz(&self, rgb: [f64; 3]) -> Xyz {
         let v = self.rgb_to_xyz * Vector3::new(rgb[0], rgb[1], rgb[2]);
-        Xyz { x: v[0], y: v[1], z: v[2] }
+        Xyz {
+            x: v[0],
+            y: v[1],
+            z: v[2],
+        }
     }
 
     /// Linear RGB of XYZ.

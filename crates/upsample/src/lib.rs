@@ -24,8 +24,8 @@ mod upsampler;
 
 pub use colorimetry::SpaceColorimetry;
 pub use gauss_newton::fit_rgb;
-pub use sigmoid::{sigmoid, SigmoidPolynomial, LAMBDA_MAX_NM, LAMBDA_MIN_NM};
-pub use table::{z_scale, BuildReport, CoefficientTable};
+pub use sigmoid::{LAMBDA_MAX_NM, LAMBDA_MIN_NM, SigmoidPolynomial, sigmoid};
+pub use table::{BuildReport, CoefficientTable, z_scale};
 pub use upsampler::Upsampler;
 
 /// Resolution of the committed tables.
@@ -45,7 +45,9 @@ pub enum UpsampleError {
 /// The committed table for `space` (`srgb-linear`), decoded and checked.
 pub fn bundled_table(space: &str) -> Result<CoefficientTable, UpsampleError> {
     match space {
-        "srgb-linear" | "srgb" => CoefficientTable::from_bytes(include_bytes!("../../../spectra/jakob_hanika/srgb-linear_32.jh")),
+        "srgb-linear" | "srgb" => CoefficientTable::from_bytes(include_bytes!(
+            "../../../spectra/jakob_hanika/srgb-linear_32.jh"
+        )),
         other => Err(UpsampleError::UnsupportedSpace(other.to_string())),
     }
 }

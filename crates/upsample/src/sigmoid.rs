@@ -35,7 +35,10 @@ impl SigmoidPolynomial {
 
     /// Reflectance sampled at each wavelength.
     pub fn sample(&self, wavelengths_nm: &[f64]) -> Vec<f64> {
-        wavelengths_nm.iter().map(|&l| self.reflectance(l)).collect()
+        wavelengths_nm
+            .iter()
+            .map(|&l| self.reflectance(l))
+            .collect()
     }
 }
 

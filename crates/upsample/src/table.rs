@@ -7,10 +7,10 @@
 //! 3 x res x res x res x 3 f32 coefficients in [largest channel][z][y][x][c] order, CRC-32 of
 //! all preceding bytes (u32).
 
+use crate::UpsampleError;
 use crate::colorimetry::SpaceColorimetry;
 use crate::gauss_newton::fit_rgb;
 use crate::sigmoid::SigmoidPolynomial;
-use crate::UpsampleError;
 use rayon::prelude::*;
 
 const MAGIC: &[u8; 8] = b"SHARPJH1";
@@ -64,9 +64,14 @@ impl CoefficientTable {
     /// Fits a table of `res` entries per axis for `space` (Gauss-Newton per entry; each row of
     /// constant (x, y) walks z from res/5 upwards, then downwards, starting every fit from the
     /// previous solution, as Jakob & Hanika's `rgb2spec_opt` does).
-    pub fn build(space: &str, res: usize) -> Result<(CoefficientTable, BuildReport), UpsampleError> {
+    pub fn build(
+        space: &str,
+        res: usize,
+    ) -> Result<(CoefficientTable, BuildReport), UpsampleError> {
         if res < 4 {
-            return Err(UpsampleError::Data(format!("table resolution {res} is too small (need >= 4)")));
+            return Err(UpsampleError::Data(format!(
+                "table resolution {res} is too small (need >= 4)"
+            )));
         }
         let cm = SpaceColorimetry::new(space)?;
         let scale: Vec<f64> = (0..res).map(|k| z_scale(res, k)).collect();
@@ -98,7 +103,12 @@ impl CoefficientTable {
                 (l, j, i, col, worst)
             })
             .collect();
-        let mut t = CoefficientTable { space: cm.space.clone(), res, data: vec![0.0; 3 * res * res * res * 3], scale };
+        let mut t = CoefficientTable {
+            space: cm.space.clone(),
+            res,
+            data: vec![0.0; 3 * res * res * res * 3],
+            scale,
+        };
         let mut max_residual = 0.0f64;
         for (l, j, i, col, worst) in columns {
             max_residual = max_residual.max(worst);
@@ -110,27 +120,58 @@ impl CoefficientTable {
             }
         }
         let entries = 3 * res * res * res;
-        Ok((t, BuildReport { max_residual, entries }))
+        Ok((
+            t,
+            BuildReport {
+                max_residual,
+                entries,
+            },
+        ))
     }
 
     /// The sigmoid polynomial of linear `rgb` (components clamped to [0, 1]) by trilinear
     /// interpolation of the table.
     pub fn fetch(&self, rgb: [f64; 3]) -> SigmoidPolynomial {
-        let rgb = rgb.map(|v| if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.0 });
-        let l = if rgb[0] >= rgb[1] && rgb[0] >= rgb[2] { 0 } else if rgb[1] >= rgb[2] { 1 } else { 2 };
+        let rgb = rgb.map(|v| {
+            if v.is_finite() {
+                v.clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        });
+        let l = if rgb[0] >= rgb[1] && rgb[0] >= rgb[2] {
+            0
+        } else if rgb[1] >= rgb[2] {
+            1
+        } else {
+            2
+        };
         let z = rgb[l];
         let res = self.res;
         let scale_xy = (res - 1) as f64;
-        let (x, y) = if z > 0.0 { (rgb[(l + 1) % 3] / z * scale_xy, rgb[(l + 2) % 3] / z * scale_xy) } else { (0.0, 0.0) };
+        let (x, y) = if z > 0.0 {
+            (
+                rgb[(l + 1) % 3] / z * scale_xy,
+                rgb[(l + 2) % 3] / z * scale_xy,
+            )
+        } else {
+            (0.0, 0.0)
+        };
         // Row below z on the smoothstep scale.
-        let k = match self.scale.binary_search_by(|s| s.partial_cmp(&z).expect("finite")) {
+        let k = match self
+            .scale
+            .binary_search_by(|s| s.partial_cmp(&z).expect("finite"))
+        {
             Ok(k) => k.min(res - 2),
             Err(k) => k.saturating_sub(1).min(res - 2),
         };
         let fz = ((z - self.scale[k]) / (self.scale[k + 1] - self.scale[k])).clamp(0.0, 1.0);
         let xi = (x.floor() as usize).min(res - 2);
         let yi = (y.floor() as usize).min(res - 2);
-        let (fx, fy) = ((x - xi as f64).clamp(0.0, 1.0), (y - yi as f64).clamp(0.0, 1.0));
+        let (fx, fy) = (
+            (x - xi as f64).clamp(0.0, 1.0),
+            (y - yi as f64).clamp(0.0, 1.0),
+        );
         let mut c = [0.0; 3];
         for (dz, wz) in [(0, 1.0 - fz), (1, fz)] {
             for (dy, wy) in [(0, 1.0 - fy), (1, fy)] {
@@ -176,17 +217,37 @@ impl CoefficientTable {
         }
         let res = u32::from_le_bytes(body[8..12].try_into().expect("4 bytes")) as usize;
         let name_len = u32::from_le_bytes(body[12..16].try_into().expect("4 bytes")) as usize;
-        let name_end = 16usize.checked_add(name_len).ok_or_else(|| bad("bad name length"))?;
-        let space = std::str::from_utf8(body.get(16..name_end).ok_or_else(|| bad("truncated name"))?).map_err(|_| bad("name is not UTF-8"))?.to_string();
-        let count = 3usize.checked_mul(res.checked_pow(3).ok_or_else(|| bad("bad resolution"))?).and_then(|v| v.checked_mul(3)).ok_or_else(|| bad("bad resolution"))?;
+        let name_end = 16usize
+            .checked_add(name_len)
+            .ok_or_else(|| bad("bad name length"))?;
+        let space = std::str::from_utf8(
+            body.get(16..name_end)
+                .ok_or_else(|| bad("truncated name"))?,
+        )
+        .map_err(|_| bad("name is not UTF-8"))?
+        .to_string();
+        let count = 3usize
+            .checked_mul(res.checked_pow(3).ok_or_else(|| bad("bad resolution"))?)
+            .and_then(|v| v.checked_mul(3))
+            .ok_or_else(|| bad("bad resolution"))?;
         if res < 4 || body.len() != name_end + count * 4 {
-            return Err(bad(&format!("resolution {res} does not match the file size")));
+            return Err(bad(&format!(
+                "resolution {res} does not match the file size"
+            )));
         }
-        let data: Vec<f32> = body[name_end..].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))).collect();
+        let data: Vec<f32> = body[name_end..]
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
+            .collect();
         if data.iter().any(|v| !v.is_finite()) {
             return Err(bad("non-finite coefficient"));
         }
         let scale = (0..res).map(|k| z_scale(res, k)).collect();
-        Ok(CoefficientTable { space, res, data, scale })
+        Ok(CoefficientTable {
+            space,
+            res,
+            data,
+            scale,
+        })
     }
 }

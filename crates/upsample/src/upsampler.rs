@@ -4,11 +4,11 @@
 //! saturated edges of the gamut, where the coefficients change fastest (measured in
 //! `tests/round_trip.rs`).
 
+use crate::UpsampleError;
 use crate::colorimetry::SpaceColorimetry;
 use crate::gauss_newton::fit_rgb;
 use crate::sigmoid::SigmoidPolynomial;
 use crate::table::CoefficientTable;
-use crate::UpsampleError;
 
 /// RGB to sigmoid-polynomial reflectances for one space.
 #[derive(Clone, Debug)]

@@ -3,7 +3,7 @@
 //! every linear sRGB colour on a 21^3 lattice of [0, 1]^3 and 2000 pseudo-random ones.
 
 use sharp_colour::delta_e_2000;
-use sharp_upsample::{bundled_table, CoefficientTable, SpaceColorimetry, Upsampler};
+use sharp_upsample::{CoefficientTable, SpaceColorimetry, Upsampler, bundled_table};
 
 fn lattice_and_random() -> Vec<[f64; 3]> {
     let mut out = Vec::new();
@@ -16,7 +16,9 @@ fn lattice_and_random() -> Vec<[f64; 3]> {
     }
     let mut s = 12345u64;
     let mut next = || {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     for _ in 0..2000 {
@@ -26,7 +28,11 @@ fn lattice_and_random() -> Vec<[f64; 3]> {
 }
 
 /// (max ΔE00, colour where it occurs, mean ΔE00) of `to_spectrum` over `colours`.
-fn round_trip(to_spectrum: impl Fn([f64; 3]) -> sharp_upsample::SigmoidPolynomial, cm: &SpaceColorimetry, colours: &[[f64; 3]]) -> (f64, [f64; 3], f64) {
+fn round_trip(
+    to_spectrum: impl Fn([f64; 3]) -> sharp_upsample::SigmoidPolynomial,
+    cm: &SpaceColorimetry,
+    colours: &[[f64; 3]],
+) -> (f64, [f64; 3], f64) {
     let mut worst = (0.0, [0.0; 3]);
     let mut sum = 0.0;
     for &rgb in colours {
@@ -49,12 +55,22 @@ fn bundled_srgb_upsampler_round_trips_below_0_05_de00() {
     let cm = SpaceColorimetry::new("srgb-linear").unwrap();
     let colours = lattice_and_random();
     let (max, at, mean) = round_trip(|rgb| up.reflectance(rgb).0, &cm, &colours);
-    println!("JH srgb-linear {}^3 table + Gauss-Newton polish: {} colours, round-trip ΔE00 max {max:.2e} at {at:?}, mean {mean:.2e}", up.table.res, colours.len());
+    println!(
+        "JH srgb-linear {}^3 table + Gauss-Newton polish: {} colours, round-trip ΔE00 max {max:.2e} at {at:?}, mean {mean:.2e}",
+        up.table.res,
+        colours.len()
+    );
     assert!(max < 0.05, "max ΔE00 {max} at {at:?}");
     // Interpolation alone, measured and bounded (it is the start of the polish).
     let (imax, iat, imean) = round_trip(|rgb| up.table.fetch(rgb), &cm, &colours);
-    println!("JH srgb-linear {}^3 table, trilinear interpolation only: max {imax:.3} at {iat:?}, mean {imean:.4}", up.table.res);
-    assert!(imax < 1.5 && imean < 0.05, "interpolation max {imax} mean {imean}");
+    println!(
+        "JH srgb-linear {}^3 table, trilinear interpolation only: max {imax:.3} at {iat:?}, mean {imean:.4}",
+        up.table.res
+    );
+    assert!(
+        imax < 1.5 && imean < 0.05,
+        "interpolation max {imax} mean {imean}"
+    );
 }
 
 #[test]
@@ -63,9 +79,21 @@ fn the_committed_table_is_what_the_builder_produces() {
     // (to f32 rounding), so the file is exactly "how it was built".
     let committed = bundled_table("srgb-linear").unwrap();
     let (rebuilt, report) = CoefficientTable::build("srgb-linear", committed.res).unwrap();
-    assert!(report.max_residual < 0.01, "fit residual {}", report.max_residual);
-    let worst = committed.data.iter().zip(&rebuilt.data).map(|(a, b)| ((a - b).abs() / b.abs().max(1.0)) as f64).fold(0.0, f64::max);
-    assert!(worst < 1e-5, "committed table differs from a rebuild by {worst}");
+    assert!(
+        report.max_residual < 0.01,
+        "fit residual {}",
+        report.max_residual
+    );
+    let worst = committed
+        .data
+        .iter()
+        .zip(&rebuilt.data)
+        .map(|(a, b)| ((a - b).abs() / b.abs().max(1.0)) as f64)
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-5,
+        "committed table differs from a rebuild by {worst}"
+    );
 }
 
 #[test]

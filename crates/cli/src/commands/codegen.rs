@@ -1,9 +1,9 @@
 //! `sharp codegen`: WGSL or GLSL constants and functions for a bundle.
 
 use crate::output::write_atomic;
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 use sharp_bundle::{Bundle, DisplaySpace};
-use sharp_codegen::{generate, CodegenInput, GlslVersion, Language};
+use sharp_codegen::{CodegenInput, GlslVersion, Language, generate};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -52,9 +52,13 @@ pub struct Args {
 /// Runs `sharp codegen`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let Some(space) = DisplaySpace::from_name(&args.space) else {
-        bail!("--space {}: unknown space (expected srgb-linear, rec2020, acescg or xyz)", args.space);
+        bail!(
+            "--space {}: unknown space (expected srgb-linear, rec2020, acescg or xyz)",
+            args.space
+        );
     };
-    let bundle = Bundle::read(&args.bundle).with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
+    let bundle = Bundle::read(&args.bundle)
+        .with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
     let name = args
         .bundle
         .file_stem()
@@ -66,7 +70,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         (Lang::Glsl, GlslVersionArg::V450) => Language::Glsl(GlslVersion::Core450),
         (Lang::Glsl, GlslVersionArg::V300es) => Language::Glsl(GlslVersion::Es300),
     };
-    let text = generate(&input, language, args.with_tables).with_context(|| format!("{}: cannot generate shader code", args.bundle.display()))?;
+    let text = generate(&input, language, args.with_tables)
+        .with_context(|| format!("{}: cannot generate shader code", args.bundle.display()))?;
     write_atomic(&args.out, text.as_bytes())?;
     eprintln!(
         "wrote {} ({:?}, m = {}, {} lights, {} materials{}, {} lines)",
@@ -75,7 +80,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         input.m(),
         input.lights.len(),
         input.materials.len(),
-        if args.with_tables { " as tables" } else { " not emitted" },
+        if args.with_tables {
+            " as tables"
+        } else {
+            " not emitted"
+        },
         text.lines().count()
     );
     Ok(ExitCode::SUCCESS)

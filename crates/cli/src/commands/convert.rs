@@ -2,9 +2,9 @@
 //! build-pipeline step), and `sharp bench convert`.
 
 use crate::output::{warn, write_atomic};
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 use sharp_bundle::Bundle;
-use sharp_convert::{convert, is_up_to_date, ConvertRequest, Projector, RgbEncoding, TableFormat};
+use sharp_convert::{ConvertRequest, Projector, RgbEncoding, TableFormat, convert, is_up_to_date};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -85,7 +85,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     {
         bail!("nothing to convert: give --materials, --lights, --rgb or a texture");
     }
-    let bundle = Bundle::read(&args.bundle).with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
+    let bundle = Bundle::read(&args.bundle)
+        .with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
     let request = ConvertRequest {
         bundle_path: args.bundle.clone(),
         materials: args.materials,
@@ -101,15 +102,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             RgbEncodingArg::Linear => RgbEncoding::Linear,
             RgbEncodingArg::Srgb => RgbEncoding::Srgb,
         }),
-        texture_dir: args.texture_dir.clone().unwrap_or_else(|| sharp_convert::default_texture_dir(&args.out)),
+        texture_dir: args
+            .texture_dir
+            .clone()
+            .unwrap_or_else(|| sharp_convert::default_texture_dir(&args.out)),
         spectral_textures: args.spectral_texture,
         spectral_stack: args.spectral_stack,
         rgb_textures: args.rgb_texture,
     };
     if args.if_changed && args.out.is_file() {
         let manifest = request.manifest(&bundle)?;
-        let existing = std::fs::read(&args.out).with_context(|| format!("{}: cannot read", args.out.display()))?;
-        if is_up_to_date(&existing, &manifest) && sharp_convert::table::texture_outputs_exist(&existing) {
+        let existing = std::fs::read(&args.out)
+            .with_context(|| format!("{}: cannot read", args.out.display()))?;
+        if is_up_to_date(&existing, &manifest)
+            && sharp_convert::table::texture_outputs_exist(&existing)
+        {
             eprintln!("up to date: {}", args.out.display());
             return Ok(ExitCode::SUCCESS);
         }
@@ -158,26 +165,43 @@ pub fn run_bench(args: BenchArgs) -> anyhow::Result<ExitCode> {
     }
     let (projector, what) = match &args.bundle {
         Some(p) => {
-            let b = Bundle::read(p).with_context(|| format!("{}: cannot read bundle", p.display()))?;
+            let b =
+                Bundle::read(p).with_context(|| format!("{}: cannot read bundle", p.display()))?;
             (Projector::from_bundle(&b), p.display().to_string())
         }
         None => (
-            Projector::new(nalgebra::DMatrix::from_fn(6, 61, |r, c| ((r * 61 + c) as f64 * 0.37).sin() * 0.1)),
+            Projector::new(nalgebra::DMatrix::from_fn(6, 61, |r, c| {
+                ((r * 61 + c) as f64 * 0.37).sin() * 0.1
+            })),
             "synthetic m = 6, n = 61".to_string(),
         ),
     };
     // A pool of 65536 distinct spectra (32 MB at n = 61), cycled: larger than the caches, so
     // memory traffic is part of the measurement.
     let t = sharp_convert::bench::measure(&projector, args.count, 65_536, args.batch, args.runs);
-    println!("sharp bench convert: {} spectra, n = {}, m = {} ({what}), one thread, best of {}", t.spectra, t.n, t.m, args.runs);
+    println!(
+        "sharp bench convert: {} spectra, n = {}, m = {} ({what}), one thread, best of {}",
+        t.spectra, t.n, t.m, args.runs
+    );
     println!("| path | spectra/s per core |");
     println!("|---|---|");
-    println!("| batched ({} spectra per matrix-matrix product) | {:.3e} |", t.batch, t.batched_per_second);
-    println!("| one matrix-vector product per spectrum | {:.3e} |", t.single_per_second);
+    println!(
+        "| batched ({} spectra per matrix-matrix product) | {:.3e} |",
+        t.batch, t.batched_per_second
+    );
+    println!(
+        "| one matrix-vector product per spectrum | {:.3e} |",
+        t.single_per_second
+    );
     if cfg!(debug_assertions) {
-        println!("note: this binary has debug assertions on; build with --release for representative numbers");
+        println!(
+            "note: this binary has debug assertions on; build with --release for representative numbers"
+        );
     }
     let rel = (t.checksum_batched - t.checksum_single).abs() / t.checksum_single.abs().max(1e-300);
-    println!("(output sums agree to {rel:.1e} relative: {:.6e} vs {:.6e})", t.checksum_batched, t.checksum_single);
+    println!(
+        "(output sums agree to {rel:.1e} relative: {:.6e} vs {:.6e})",
+        t.checksum_batched, t.checksum_single
+    );
     Ok(ExitCode::SUCCESS)
 }

@@ -41,17 +41,30 @@ pub fn spectra() -> (Vec<(String, Vec<f64>)>, Vec<(String, Vec<f64>)>) {
     };
     let mut lights = Vec::new();
     for t in [2700.0, 4000.0, 5000.0, 6500.0, 9000.0] {
-        lights.push((format!("blackbody-{t}K"), norm(wl.iter().map(|&l| planck(l, t)).collect())));
+        lights.push((
+            format!("blackbody-{t}K"),
+            norm(wl.iter().map(|&l| planck(l, t)).collect()),
+        ));
     }
     // A three-band fluorescent-like and a blue-pumped white LED-like light.
     let gauss = |l: f64, mu: f64, s: f64| (-0.5 * ((l - mu) / s).powi(2)).exp();
     lights.push((
         "tri-band".into(),
-        norm(wl.iter().map(|&l| 0.05 + gauss(l, 450.0, 6.0) + 1.2 * gauss(l, 545.0, 5.0) + gauss(l, 610.0, 7.0)).collect()),
+        norm(
+            wl.iter()
+                .map(|&l| {
+                    0.05 + gauss(l, 450.0, 6.0) + 1.2 * gauss(l, 545.0, 5.0) + gauss(l, 610.0, 7.0)
+                })
+                .collect(),
+        ),
     ));
     lights.push((
         "led white".into(),
-        norm(wl.iter().map(|&l| gauss(l, 452.0, 10.0) + 0.6 * gauss(l, 570.0, 50.0)).collect()),
+        norm(
+            wl.iter()
+                .map(|&l| gauss(l, 452.0, 10.0) + 0.6 * gauss(l, 570.0, 50.0))
+                .collect(),
+        ),
     ));
     let mut materials = Vec::new();
     let mut k = 0;
@@ -88,7 +101,11 @@ pub fn input(m: usize, sharpen: bool) -> CodegenInput {
     let svd = signals.svd(true, false);
     // nalgebra's SVD does not sort singular values: order them, largest first.
     let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
-    order.sort_by(|&a, &b| svd.singular_values[b].partial_cmp(&svd.singular_values[a]).unwrap());
+    order.sort_by(|&a, &b| {
+        svd.singular_values[b]
+            .partial_cmp(&svd.singular_values[a])
+            .unwrap()
+    });
     let u = svd.u.unwrap();
     let mut q = DMatrix::zeros(n, m);
     for (c, &o) in order.iter().take(m).enumerate() {
@@ -99,20 +116,32 @@ pub fn input(m: usize, sharpen: bool) -> CodegenInput {
         q.set_column(c, &col);
     }
     let t = if sharpen {
-        DMatrix::from_fn(m, m, |r, c| if r == c { 1.0 } else { 0.35 * (((r * 7 + c * 3) % 5) as f64 - 2.0) / 2.0 })
+        DMatrix::from_fn(m, m, |r, c| {
+            if r == c {
+                1.0
+            } else {
+                0.35 * (((r * 7 + c * 3) % 5) as f64 - 2.0) / 2.0
+            }
+        })
     } else {
         DMatrix::identity(m, m)
     };
     let basis = &q * &t;
     let pinv = t.clone().try_inverse().expect("T invertible") * q.transpose();
     let xyz_to_srgb = nalgebra::Matrix3::new(
-        3.2404542, -1.5371385, -0.4985314, -0.9692660, 1.8760108, 0.0415560, 0.0556434, -0.2040259, 1.0572252,
+        3.2404542, -1.5371385, -0.4985314, -0.9692660, 1.8760108, 0.0415560, 0.0556434, -0.2040259,
+        1.0572252,
     );
     let cmfs = DMatrix::from_fn(3, n, |r, w| cmf(400.0 + 5.0 * w as f64)[r]);
     let k = 1.0 / cmfs.row(1).sum();
     let xyz_from_coeffs = (&cmfs * &basis) * k;
     let m_rgb = DMatrix::from_fn(3, 3, |r, c| xyz_to_srgb[(r, c)]) * xyz_from_coeffs;
-    let project = |v: &Vec<f64>| (&pinv * DVector::from_column_slice(v)).iter().cloned().collect::<Vec<f64>>();
+    let project = |v: &Vec<f64>| {
+        (&pinv * DVector::from_column_slice(v))
+            .iter()
+            .cloned()
+            .collect::<Vec<f64>>()
+    };
     CodegenInput {
         bundle_name: format!("synthetic-m{m}{}", if sharpen { "-sharpened" } else { "" }),
         checksum_hex: "0123456789abcdef".into(),
@@ -120,7 +149,19 @@ pub fn input(m: usize, sharpen: bool) -> CodegenInput {
         grid: Default::default(),
         space: "srgb-linear".into(),
         to_rgb: [0, 1, 2].map(|r| m_rgb.row(r).iter().cloned().collect()),
-        lights: lights.iter().map(|(nm, v)| NamedCoefficients { name: nm.clone(), coefficients: project(v) }).collect(),
-        materials: materials.iter().map(|(nm, v)| NamedCoefficients { name: nm.clone(), coefficients: project(v) }).collect(),
+        lights: lights
+            .iter()
+            .map(|(nm, v)| NamedCoefficients {
+                name: nm.clone(),
+                coefficients: project(v),
+            })
+            .collect(),
+        materials: materials
+            .iter()
+            .map(|(nm, v)| NamedCoefficients {
+                name: nm.clone(),
+                coefficients: project(v),
+            })
+            .collect(),
     }
 }

@@ -25,13 +25,20 @@ pub fn run_jobs(wgsl: &str, jobs: &[[u32; 4]]) -> Result<GpuRun, String> {
 }
 
 async fn run_async(wgsl: &str, jobs: &[[u32; 4]]) -> Result<GpuRun, String> {
-    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-    let adapter = match instance.request_adapter(&wgpu::RequestAdapterOptions::default()).await {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter = match instance
+        .request_adapter(&wgpu::RequestAdapterOptions::default())
+        .await
+    {
         Ok(a) => a,
         Err(_) => return Ok(GpuRun::NoAdapter),
     };
     let info = adapter.get_info();
-    let adapter_name = format!("{} ({:?}, driver {} {})", info.name, info.backend, info.driver, info.driver_info);
+    let adapter_name = format!(
+        "{} ({:?}, driver {} {})",
+        info.name, info.backend, info.driver, info.driver_info
+    );
     let (device, queue) = adapter
         .request_device(&wgpu::DeviceDescriptor::default())
         .await
@@ -74,8 +81,14 @@ async fn run_async(wgsl: &str, jobs: &[[u32; 4]]) -> Result<GpuRun, String> {
         label: None,
         layout: &pipeline.get_bind_group_layout(0),
         entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: jobs_buf.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: out_buf.as_entire_binding() },
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: jobs_buf.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: out_buf.as_entire_binding(),
+            },
         ],
     });
     let mut encoder = device.create_command_encoder(&Default::default());
@@ -91,9 +104,15 @@ async fn run_async(wgsl: &str, jobs: &[[u32; 4]]) -> Result<GpuRun, String> {
     read_buf.map_async(wgpu::MapMode::Read, .., move |r| {
         let _ = tx.send(r);
     });
-    device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| format!("poll: {e}"))?;
-    rx.recv().map_err(|e| e.to_string())?.map_err(|e| format!("map: {e}"))?;
-    let data = read_buf.get_mapped_range(..).map_err(|e| format!("mapped range: {e:?}"))?;
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| format!("poll: {e}"))?;
+    rx.recv()
+        .map_err(|e| e.to_string())?
+        .map_err(|e| format!("map: {e}"))?;
+    let data = read_buf
+        .get_mapped_range(..)
+        .map_err(|e| format!("mapped range: {e:?}"))?;
     let out: Vec<[f32; 4]> = bytemuck::cast_slice(&data).to_vec();
     Ok(GpuRun::Output(out, adapter_name))
 }

@@ -62,7 +62,10 @@ void main() {
 /// A minimal fragment shader using the functions (for front ends that need a stage), for a
 /// module with `k` vec4 per coefficient set.
 pub fn glsl_fragment(k: usize) -> String {
-    let args = (0..k).map(|j| format!("vec4({}.5)", j)).collect::<Vec<_>>().join(", ");
+    let args = (0..k)
+        .map(|j| format!("vec4({}.5)", j))
+        .collect::<Vec<_>>()
+        .join(", ");
     format!(
         "\nlayout(location = 0) out vec4 frag_colour;\nvoid main() {{\n    SharpCoefficients e = sharp_scale(SharpCoefficients({args}), 2.0);\n    frag_colour = vec4(sharp_to_rgb(sharp_add(sharp_mul(e, e), e)), 1.0);\n}}\n"
     )
@@ -109,14 +112,23 @@ pub fn reference_rgb(input: &CodegenInput, job: [u32; 4]) -> [f64; 3] {
 /// Largest error of the GPU colours relative to the largest |component| of the same reference
 /// pixel (f32 carries ~7 digits of the pixel's magnitude, not of each small component).
 /// Returns (max relative error, job index where it occurs).
-pub fn max_relative_error(input: &CodegenInput, jobs: &[[u32; 4]], gpu: &[[f32; 4]]) -> (f64, usize) {
+pub fn max_relative_error(
+    input: &CodegenInput,
+    jobs: &[[u32; 4]],
+    gpu: &[[f32; 4]],
+) -> (f64, usize) {
     let mut worst = (0.0f64, 0usize);
     for (k, (job, g)) in jobs.iter().zip(gpu).enumerate() {
         let r = reference_rgb(input, *job);
         let scale = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        let err = (0..3).map(|c| (g[c] as f64 - r[c]).abs()).fold(0.0, f64::max);
+        let err = (0..3)
+            .map(|c| (g[c] as f64 - r[c]).abs())
+            .fold(0.0, f64::max);
         let rel = if scale > 0.0 { err / scale } else { err };
-        assert!(g.iter().all(|v| v.is_finite()), "job {k}: non-finite GPU output {g:?}");
+        assert!(
+            g.iter().all(|v| v.is_finite()),
+            "job {k}: non-finite GPU output {g:?}"
+        );
         if rel > worst.0 {
             worst = (rel, k);
         }
