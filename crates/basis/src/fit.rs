@@ -641,8 +641,10 @@ mod tests {
         assert!(matches!(fit_basis(&neg, &s, 4, &o), Err(FitError::NegativeLight { .. })));
         neg.spectra[1].values[0] = -1e-4; // interpolation ringing is tolerated
         assert!(fit_basis(&neg, &s, 3, &FitOptions { random_starts: 0, ..o.clone() }).is_ok());
+        // 600 materials, 100,000 sampled pairs, 3 lights, m = 6: a 1.8 M x 36 Jacobian
+        let many = set(&materials(600, 2), SpectrumKind::Reflectance, "m");
         let huge = FitOptions { solver: Solver::Direct, second_bounce_pairs: 100_000, ..o.clone() };
-        assert!(matches!(fit_basis(&l, &s, 6, &huge), Err(FitError::InvalidOption(ref msg)) if msg.contains("Jacobian")));
+        assert!(matches!(fit_basis(&l, &many, 6, &huge), Err(FitError::InvalidOption(ref msg)) if msg.contains("Jacobian")));
         let mut dark = l.clone();
         dark.spectra[0].values.iter_mut().for_each(|v| *v = 0.0);
         assert!(matches!(fit_basis(&dark, &s, 4, &o), Err(FitError::DarkLight { .. })));
