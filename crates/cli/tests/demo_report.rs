@@ -43,7 +43,7 @@ fn browser(exe: &Path, profile: &Path) -> Command {
 fn non_background_fraction(png_path: &Path) -> f64 {
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(png_path).unwrap()));
     let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let mut buf = vec![0; reader.output_buffer_size()];
     let info = reader.next_frame(&mut buf).unwrap();
     let channels = info.color_type.samples();
     let px: Vec<&[u8]> = buf[..info.buffer_size()].chunks(channels).collect();

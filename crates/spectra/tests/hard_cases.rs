@@ -145,7 +145,6 @@ fn reflectance_above_one_is_accepted() {
 }
 
 #[test]
-#[ignore = "gap: ingest warns only above 1.5 (suspected percent); a reflectance in (1, 1.5] (fluorescent) is accepted silently, issue 7 asks for a warning"]
 fn reflectance_above_one_warns() {
     let mut v = flat(380, 780, 5, 0.3);
     v[40].1 = 1.3;

@@ -35,10 +35,10 @@ pub struct Args {
     pub bundle: PathBuf,
     /// Materials: names inside the bundle, spectra files (CSV, JSON, CGATS), or library
     /// reflectance sets (colorchecker24, ...).
-    #[arg(long, num_args = 1..)]
+    #[arg(long, num_args = 1.., value_delimiter = ',')]
     pub materials: Vec<String>,
     /// Lights: names inside the bundle, spectra files, or library illuminants (D65, F2, ...).
-    #[arg(long, num_args = 1..)]
+    #[arg(long, num_args = 1.., value_delimiter = ',')]
     pub lights: Vec<String>,
     /// RGB albedo colours "r,g,b" (0..1), upsampled to reflectances by Jakob-Hanika 2019
     /// (linear sRGB space, D65).

@@ -36,7 +36,7 @@ pub struct Args {
     #[arg(long)]
     pub m: Option<String>,
     /// dE00 target of `--m auto`: worst one- and two-bounce p99 over the lights [default: 1.0].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub target_de: Option<f64>,
     /// 1: fit one bounce only; 2: include second-bounce signals in the objective [default: 2].
     #[arg(long)]

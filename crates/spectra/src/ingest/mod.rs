@@ -566,6 +566,17 @@ fn validate(
                 ))
                 .at(at.line, at.col),
             );
+        } else if let (Scale::Auto | Scale::Fraction, Some((v, at, name))) = (opts.scale, &file_max)
+            && *v > 1.0
+        {
+            // Above the perfect diffuser: fluorescent samples (or a white standard brighter
+            // than the reference) do this; accepted, but a basis fitted on it should know.
+            diags.push(
+                Diagnostic::warning(format!(
+                    "reflectance {v} in '{name}' exceeds 1 (fluorescent-looking, or measured against a darker white standard): accepted as is"
+                ))
+                .at(at.line, at.col),
+            );
         }
         if opts.scale == Scale::Percent && any_value && percent_but_small {
             diags.push(
