@@ -208,13 +208,24 @@ def verify(b: sharp_bundle.Bundle, lights=None, materials=None, tol=1e-3, log=pr
         # full: the identity basis reproduces the exact product.
         got["full"] = errs((R @ (E[None, :] * S).T).T, (R @ sig2.T).T if sig2 is not None else None)
 
-        # pca: Peercy's m x m model in Q.
+        # pca: Peercy 1993 in the orthonormal Q: light l = Q^T E, each surface the m x m matrix
+        # R(S) = Q^T diag(S) Q; one bounce W R(S_j) l, two bounces W R(S_k) R(S_j) l, W = readout Q.
+        surfaces = np.einsum("na,qn,nb->qab", Qm, S, Qm)  # q x m x m
+        l_coef = Qm.T @ E
+        W_pca = R @ Qm  # 3 x m
+        refl_c = surfaces @ l_coef  # q x m
+        two_c = (np.einsum("qab,qb->qa", surfaces[pairs[:, 1]], refl_c[pairs[:, 0]])
+                 if len(pairs) else None)
+        got["pca"] = errs(refl_c @ W_pca.T, two_c @ W_pca.T if two_c is not None else None)
+
+        # pca-light-matrix: the same Q, the light as the m x m matrix Lambda(E) = Q^T diag(E) Q
+        # applied to the material's coefficients Q^T S.
         cQ = S @ Qm  # q x m
         lam = Qm.T @ (E[:, None] * Qm)
         reflected = cQ @ (Qm @ lam).T  # q x n
         projected = cQ @ Qm.T  # q x n
         two_rows = R @ Qm @ Qm.T
-        got["pca"] = errs((R @ reflected.T).T,
+        got["pca-light-matrix"] = errs((R @ reflected.T).T,
                           (two_rows @ (reflected[pairs[:, 0]] * projected[pairs[:, 1]]).T).T if len(pairs) else None)
 
         # rgb: emission RGB .* albedo RGB in linear sRGB, back to XYZ scaled to the light's white.
