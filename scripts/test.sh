@@ -18,6 +18,11 @@ python3 scripts/make_fixtures.py --check-only
 step "Rust tests (cargo test --workspace)"
 cargo test --workspace --locked
 
+step "Shaders executed through wgpu (lavapipe) and the report opened in Chromium: their measurements"
+# Already passed above; run again with output shown so the GPU comparison and the browser
+# check are readable in the log (they print SKIPPED when no adapter / no chromium exists).
+cargo test --workspace --locked --test gpu_execution --test demo_report -- --nocapture
+
 step "Python environment"
 scripts/setup_venv.sh
 PY="${SHARP_VENV:-$PWD/.venv}/bin/python"
