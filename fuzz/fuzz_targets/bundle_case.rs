@@ -7,7 +7,7 @@
 //! to a valid example bundle, then repaired (near-valid files, where offsets and counts are
 //! almost right). Each must be an `Ok` or an `Err`, never a panic.
 
-use sharp_bundle::{crc32, example_bundle, Bundle};
+use sharp_bundle::{Bundle, crc32, example_bundle};
 use std::sync::OnceLock;
 
 /// Sets the header's file length (bytes 16..24) and the trailing CRC-32 to match `v`.
@@ -33,7 +33,10 @@ fn check(bytes: &[u8]) {
     if let Ok(b) = Bundle::from_bytes(bytes) {
         // Whatever is accepted must encode again, to something that reads back.
         let again = b.to_bytes();
-        assert!(Bundle::from_bytes(&again).is_ok(), "re-encoded bundle does not read back");
+        assert!(
+            Bundle::from_bytes(&again).is_ok(),
+            "re-encoded bundle does not read back"
+        );
     }
 }
 

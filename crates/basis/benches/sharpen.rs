@@ -9,15 +9,15 @@
 //!
 //! `cargo bench -p sharp-basis --bench sharpen`
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::DMatrix;
 use sharp_basis::fit::objective_for;
-use sharp_basis::sharpen::refine::{refine, LmOptions};
-use sharp_basis::sharpen::starts::{box_directions, equal_bands, scale_columns};
 use sharp_basis::sharpen::FitData;
+use sharp_basis::sharpen::refine::{LmOptions, refine};
+use sharp_basis::sharpen::starts::{box_directions, equal_bands, scale_columns};
 use sharp_basis::signals::pca_signals;
-use sharp_basis::{fit_basis, pca_basis, FitOptions, Solver};
-use sharp_spectra::{library, Grid, SpectrumKind, SpectrumSet};
+use sharp_basis::{FitOptions, Solver, fit_basis, pca_basis};
+use sharp_spectra::{Grid, SpectrumKind, SpectrumSet, library};
 use std::hint::black_box;
 
 fn scene() -> (SpectrumSet, SpectrumSet) {
@@ -30,7 +30,10 @@ fn scene() -> (SpectrumSet, SpectrumSet) {
         l.values.iter_mut().for_each(|v| *v /= mean);
         lights.spectra.push(l);
     }
-    (lights, library::reflectances("munsell1269", &grid).expect("bundled Munsell"))
+    (
+        lights,
+        library::reflectances("munsell1269", &grid).expect("bundled Munsell"),
+    )
 }
 
 fn matrix(set: &SpectrumSet) -> DMatrix<f64> {
@@ -44,7 +47,15 @@ fn solve(c: &mut Criterion) {
     group.sample_size(10);
     for m in 4..=9 {
         let (q, _) = pca_basis(&pca_signals(&e, &s, None, 0.0), m).unwrap();
-        let data = FitData { q: &q, lights: &e, materials: &s, pairs: None, two_bounce_weight: 0.0, max_cond: 100.0, spectral_weight: None };
+        let data = FitData {
+            q: &q,
+            lights: &e,
+            materials: &s,
+            pairs: None,
+            two_bounce_weight: 0.0,
+            max_cond: 100.0,
+            spectral_weight: None,
+        };
         let start = {
             let obj = objective_for(&data, Solver::Reduced);
             scale_columns(&obj, &box_directions(&q, &equal_bands(q.nrows(), m))).unwrap()
@@ -67,7 +78,13 @@ fn whole_fit(c: &mut Criterion) {
     let mut group = c.benchmark_group("fit");
     group.sample_size(10);
     group.bench_function("munsell1269_d65_a_f2_two_bounces_m8", |b| {
-        b.iter(|| black_box(fit_basis(&lights, &materials, 8, &FitOptions::default()).unwrap().cost))
+        b.iter(|| {
+            black_box(
+                fit_basis(&lights, &materials, 8, &FitOptions::default())
+                    .unwrap()
+                    .cost,
+            )
+        })
     });
     group.finish();
 }

@@ -18,20 +18,26 @@
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sharp_basis::evaluate::{evaluate, Baseline, EvalOptions};
+use sharp_basis::evaluate::{Baseline, EvalOptions, evaluate};
 use sharp_basis::pca::{compress_columns, pca_basis};
-use sharp_basis::signals::{light_scales, pca_signals, SecondBouncePairs};
-use sharp_basis::{fit_basis, FitOptions};
+use sharp_basis::signals::{SecondBouncePairs, light_scales, pca_signals};
+use sharp_basis::{FitOptions, fit_basis};
 use sharp_colour::Observer;
-use sharp_spectra::{library, Grid, SampledSpectrum, SpectrumKind, SpectrumSet};
+use sharp_spectra::{Grid, SampledSpectrum, SpectrumKind, SpectrumSet, library};
 use std::time::Instant;
 
-const LIGHTS: [&str; 10] = ["D65", "A", "F2", "F11", "LED-B1", "FL3.8", "LED-RGB1", "F7", "HP1", "D50"];
+const LIGHTS: [&str; 10] = [
+    "D65", "A", "F2", "F11", "LED-B1", "FL3.8", "LED-RGB1", "F7", "HP1", "D50",
+];
 
 fn arg(args: &[String], name: &str, default: usize) -> usize {
     args.iter()
         .position(|a| a == name)
-        .map(|i| args[i + 1].parse().unwrap_or_else(|_| panic!("{name}: expected a number")))
+        .map(|i| {
+            args[i + 1]
+                .parse()
+                .unwrap_or_else(|_| panic!("{name}: expected a number"))
+        })
         .unwrap_or(default)
 }
 
@@ -47,7 +53,10 @@ fn main() {
     let lights = SpectrumSet {
         grid,
         kind: SpectrumKind::Illuminant,
-        spectra: LIGHTS[..p].iter().map(|n| library::illuminant(n, &grid).expect("library light")).collect(),
+        spectra: LIGHTS[..p]
+            .iter()
+            .map(|n| library::illuminant(n, &grid).expect("library light"))
+            .collect(),
     };
     let munsell = library::reflectances("munsell1269", &grid).expect("munsell1269");
     // Replicas: each value times (1 + 0.05 u), u uniform in [-1, 1], clamped to [0, 1];
@@ -59,13 +68,23 @@ fn main() {
             let values = if j < munsell.len() {
                 base.values.clone()
             } else {
-                base.values.iter().map(|v| (v * (1.0 + 0.05 * rng.random_range(-1.0..1.0))).clamp(0.0, 1.0)).collect()
+                base.values
+                    .iter()
+                    .map(|v| (v * (1.0 + 0.05 * rng.random_range(-1.0..1.0))).clamp(0.0, 1.0))
+                    .collect()
             };
             SampledSpectrum::new(format!("{} #{j}", base.name), grid, values)
         })
         .collect();
-    let materials = SpectrumSet { grid, kind: SpectrumKind::Reflectance, spectra };
-    let opts = FitOptions { bounces, ..FitOptions::default() };
+    let materials = SpectrumSet {
+        grid,
+        kind: SpectrumKind::Reflectance,
+        spectra,
+    };
+    let opts = FitOptions {
+        bounces,
+        ..FitOptions::default()
+    };
 
     // The stages the fit starts with, timed on their own.
     let n = grid.len();
@@ -73,7 +92,11 @@ fn main() {
     let s = DMatrix::from_fn(n, q, |r, c| materials.spectra[c].values[r]);
     let names: Vec<String> = lights.spectra.iter().map(|l| l.name.clone()).collect();
     let y_bar = Observer::cie1931_2(&grid).y_bar;
-    for (c, k) in light_scales(&e, &names, opts.light_weighting, &y_bar).unwrap().iter().enumerate() {
+    for (c, k) in light_scales(&e, &names, opts.light_weighting, &y_bar)
+        .unwrap()
+        .iter()
+        .enumerate()
+    {
         e.column_mut(c).scale_mut(*k);
     }
     let t0 = Instant::now();
@@ -97,11 +120,18 @@ fn main() {
     let mut worst_p99 = f64::NAN;
     if eval {
         let observer = Observer::cie1931_2(&grid);
-        let eopts = EvalOptions { baselines: vec![Baseline::Rgb, Baseline::Pca], ..EvalOptions::default() };
+        let eopts = EvalOptions {
+            baselines: vec![Baseline::Rgb, Baseline::Pca],
+            ..EvalOptions::default()
+        };
         let t0 = Instant::now();
-        let errors = evaluate(&fit.basis, &lights, &materials, &observer, &eopts).expect("evaluate");
+        let errors =
+            evaluate(&fit.basis, &lights, &materials, &observer, &eopts).expect("evaluate");
         evaluate_s = t0.elapsed().as_secs_f64();
-        worst_p99 = errors.iter().map(|l| l.sharp.one_bounce.p99).fold(0.0, f64::max);
+        worst_p99 = errors
+            .iter()
+            .map(|l| l.sharp.one_bounce.p99)
+            .fold(0.0, f64::max);
     }
     println!(
         "{{\"materials\": {q}, \"lights\": {p}, \"m\": {m}, \"bounces\": {bounces}, \"materials_svd_s\": {materials_svd:.6}, \

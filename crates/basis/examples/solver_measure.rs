@@ -9,14 +9,17 @@
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sharp_basis::{fit_basis, FitOptions, Solver};
-use sharp_colour::{delta_e_2000, xyz_to_lab, Observer};
+use sharp_basis::{FitOptions, Solver, fit_basis};
+use sharp_colour::{Observer, delta_e_2000, xyz_to_lab};
 use sharp_spectra::{Grid, SampledSpectrum, SpectrumKind, SpectrumSet};
 use std::time::Instant;
 
 fn load_csv(path: &str) -> DMatrix<f64> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let rows: Vec<Vec<f64>> = text.lines().map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
     DMatrix::from_fn(rows.len(), rows[0].len(), |r, c| rows[r][c])
 }
 
@@ -24,7 +27,11 @@ fn to_set(x: &DMatrix<f64>, grid: Grid, kind: SpectrumKind, names: &[String]) ->
     SpectrumSet {
         grid,
         kind,
-        spectra: x.column_iter().zip(names).map(|(c, n)| SampledSpectrum::new(n.clone(), grid, c.iter().copied().collect())).collect(),
+        spectra: x
+            .column_iter()
+            .zip(names)
+            .map(|(c, n)| SampledSpectrum::new(n.clone(), grid, c.iter().copied().collect()))
+            .collect(),
     }
 }
 
@@ -33,20 +40,33 @@ fn stats(mut v: Vec<f64>) -> (f64, f64, f64) {
     let q = |p: f64| {
         let x = p * (v.len() - 1) as f64;
         let (i, f) = (x.floor() as usize, x - x.floor());
-        if i + 1 < v.len() { v[i] * (1.0 - f) + v[i + 1] * f } else { v[i] }
+        if i + 1 < v.len() {
+            v[i] * (1.0 - f) + v[i + 1] * f
+        } else {
+            v[i]
+        }
     };
     (q(0.5), q(0.99), *v.last().unwrap())
 }
 
 /// dE00 one bounce (all materials) and two bounces (20,000 seeded pairs) under one light.
-fn errors(basis: &sharp_basis::SharpBasis, obs: &Observer, e: &[f64], s: &DMatrix<f64>) -> ((f64, f64, f64), (f64, f64, f64)) {
+fn errors(
+    basis: &sharp_basis::SharpBasis,
+    obs: &Observer,
+    e: &[f64],
+    s: &DMatrix<f64>,
+) -> ((f64, f64, f64), (f64, f64, f64)) {
     let white = obs.signal_to_xyz(e, e);
     let ec = basis.project(e);
     let sc: Vec<DVector<f64>> = s.column_iter().map(|c| &basis.pinv * c).collect();
     let lab = |signal: &[f64]| xyz_to_lab(obs.signal_to_xyz(signal, e), white);
     let one: Vec<f64> = (0..s.ncols())
         .map(|j| {
-            let exact: Vec<f64> = e.iter().zip(s.column(j).iter()).map(|(a, b)| a * b).collect();
+            let exact: Vec<f64> = e
+                .iter()
+                .zip(s.column(j).iter())
+                .map(|(a, b)| a * b)
+                .collect();
             let sharp = basis.reconstruct(&ec.component_mul(&sc[j]));
             delta_e_2000(lab(&exact), lab(sharp.as_slice()))
         })
@@ -54,7 +74,10 @@ fn errors(basis: &sharp_basis::SharpBasis, obs: &Observer, e: &[f64], s: &DMatri
     let mut rng = ChaCha8Rng::seed_from_u64(12345);
     let two: Vec<f64> = (0..20000)
         .map(|_| {
-            let (j, k) = (rng.random_range(0..s.ncols()), rng.random_range(0..s.ncols()));
+            let (j, k) = (
+                rng.random_range(0..s.ncols()),
+                rng.random_range(0..s.ncols()),
+            );
             let exact: Vec<f64> = (0..e.len()).map(|i| e[i] * s[(i, j)] * s[(i, k)]).collect();
             let sharp = basis.reconstruct(&ec.component_mul(&sc[j]).component_mul(&sc[k]));
             delta_e_2000(lab(&exact), lab(sharp.as_slice()))
@@ -66,10 +89,19 @@ fn errors(basis: &sharp_basis::SharpBasis, obs: &Observer, e: &[f64], s: &DMatri
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let get = |flag: &str, default: &str| {
-        args.iter().position(|a| a == flag).map(|i| args[i + 1].clone()).unwrap_or(default.to_string())
+        args.iter()
+            .position(|a| a == flag)
+            .map(|i| args[i + 1].clone())
+            .unwrap_or(default.to_string())
     };
-    let w2s: Vec<f64> = get("--w2", "0.25").split(',').map(|v| v.parse().unwrap()).collect();
-    let ms: Vec<usize> = get("--m", "6,8").split(',').map(|v| v.parse().unwrap()).collect();
+    let w2s: Vec<f64> = get("--w2", "0.25")
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let ms: Vec<usize> = get("--m", "6,8")
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
     let solver: Solver = get("--solver", "reduced").parse().unwrap();
     let bounces: u8 = get("--bounces", "2").parse().unwrap();
     let max_cond: f64 = get("--max-cond", "100").parse().unwrap();
@@ -83,14 +115,20 @@ fn main() {
     let grid = Grid::new(400.0, 700.0, 5.0).unwrap();
     let obs = Observer::cie1931_2(&grid);
     let (l, s) = if dir == "library" {
-        let l: Vec<Vec<f64>> = ["D65", "A", "F2"].iter().map(|n| sharp_spectra::library::illuminant(n, &grid).unwrap().values).collect();
+        let l: Vec<Vec<f64>> = ["D65", "A", "F2"]
+            .iter()
+            .map(|n| sharp_spectra::library::illuminant(n, &grid).unwrap().values)
+            .collect();
         let mats = sharp_spectra::library::reflectances("munsell1269", &grid).unwrap();
         (
             DMatrix::from_fn(grid.len(), 3, |r, c| l[c][r]),
             DMatrix::from_fn(grid.len(), mats.len(), |r, c| mats.spectra[c].values[r]),
         )
     } else {
-        (load_csv(&format!("{dir}/lights.csv")), load_csv(&format!("{dir}/munsell.csv")))
+        (
+            load_csv(&format!("{dir}/lights.csv")),
+            load_csv(&format!("{dir}/munsell.csv")),
+        )
     };
     let lnames: Vec<String> = ["D65", "A", "F2"].iter().map(|s| s.to_string()).collect();
     let snames: Vec<String> = (0..s.ncols()).map(|i| format!("m{i}")).collect();
@@ -107,7 +145,14 @@ fn main() {
         let lights = to_set(&lx, grid, SpectrumKind::Illuminant, &ln);
         for &m in &ms {
             for &w2 in &w2s {
-                let opts = FitOptions { solver, bounces, two_bounce_weight: w2, max_cond, spectral_weighting: spectral, ..FitOptions::default() };
+                let opts = FitOptions {
+                    solver,
+                    bounces,
+                    two_bounce_weight: w2,
+                    max_cond,
+                    spectral_weighting: spectral,
+                    ..FitOptions::default()
+                };
                 let t0 = Instant::now();
                 let out = match fit_basis(&lights, &mats, m, &opts) {
                     Ok(o) => o,
@@ -121,7 +166,11 @@ fn main() {
                     "{scene:5} m={m} w2={w2:<5} {:>6.3}s cond={:7.2} cost1={:.3e} cost2={:.3e} |",
                     secs, out.cond_t, out.cost_one_bounce, out.cost_two_bounce
                 );
-                for (k, &c) in cols.iter().enumerate().filter(|_| !args.iter().any(|a| a == "--no-eval")) {
+                for (k, &c) in cols
+                    .iter()
+                    .enumerate()
+                    .filter(|_| !args.iter().any(|a| a == "--no-eval"))
+                {
                     let (one, two) = errors(&out.basis, &obs, l.column(c).as_slice(), &s);
                     print!(
                         " {}: 1b {:.2}/{:.2}/{:.2} 2b {:.2}/{:.2}/{:.2} |",

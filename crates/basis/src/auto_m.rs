@@ -6,9 +6,9 @@
 //! every light are at most the target. When none does, it keeps the m with the lowest worst
 //! p99 and says by how much that misses.
 
-use crate::evaluate::{evaluate, worst_p99, EvalError, EvalOptions};
+use crate::evaluate::{EvalError, EvalOptions, evaluate, worst_p99};
 use crate::report::{AutoMReport, LightErrors};
-use crate::{fit_basis, FitError, FitOptions, FitOutcome};
+use crate::{FitError, FitOptions, FitOutcome, fit_basis};
 use sharp_colour::Observer;
 use sharp_spectra::SpectrumSet;
 
@@ -32,7 +32,11 @@ pub struct AutoMOptions {
 
 impl Default for AutoMOptions {
     fn default() -> Self {
-        AutoMOptions { target_de: DEFAULT_TARGET_DE, m_min: AUTO_M_MIN, m_max: AUTO_M_MAX }
+        AutoMOptions {
+            target_de: DEFAULT_TARGET_DE,
+            m_min: AUTO_M_MIN,
+            m_max: AUTO_M_MAX,
+        }
     }
 }
 
@@ -85,12 +89,22 @@ pub fn auto_m(
     mut on_step: impl FnMut(usize, f64),
 ) -> Result<AutoMResult, AutoMError> {
     if !(auto.target_de.is_finite() && auto.target_de > 0.0) {
-        return Err(AutoMError::Invalid(format!("target dE00 must be a positive number, got {}", auto.target_de)));
+        return Err(AutoMError::Invalid(format!(
+            "target dE00 must be a positive number, got {}",
+            auto.target_de
+        )));
     }
     if auto.m_min < 1 || auto.m_min > auto.m_max {
-        return Err(AutoMError::Invalid(format!("empty m range {}..={}", auto.m_min, auto.m_max)));
+        return Err(AutoMError::Invalid(format!(
+            "empty m range {}..={}",
+            auto.m_min, auto.m_max
+        )));
     }
-    let bounces = if eval.two_bounce_pairs > 0 { "one- and two-bounce" } else { "one-bounce" };
+    let bounces = if eval.two_bounce_pairs > 0 {
+        "one- and two-bounce"
+    } else {
+        "one-bounce"
+    };
     let mut tried: Vec<(usize, f64)> = Vec::new();
     let mut best: Option<(FitOutcome, Vec<LightErrors>, f64)> = None;
     let mut rank_stop: Option<usize> = None;
@@ -144,7 +158,12 @@ pub fn auto_m(
             return Ok(AutoMResult {
                 outcome,
                 errors,
-                report: AutoMReport { target_de: auto.target_de, tried, target_met: true, reason },
+                report: AutoMReport {
+                    target_de: auto.target_de,
+                    tried,
+                    target_met: true,
+                    reason,
+                },
             });
         }
         if m >= rank || rank_stop.is_some() {
@@ -163,7 +182,9 @@ pub fn auto_m(
     };
     let chosen = outcome.basis.m();
     let limit = match rank_stop {
-        Some(rank) => format!("stopped at m = {rank}, the rank of the colour signals (a larger m has nothing left to describe)"),
+        Some(rank) => format!(
+            "stopped at m = {rank}, the rank of the colour signals (a larger m has nothing left to describe)"
+        ),
         None => format!("no m in {}..={} meets it", auto.m_min, auto.m_max),
     };
     let reason = format!(
@@ -176,10 +197,19 @@ pub fn auto_m(
     Ok(AutoMResult {
         outcome,
         errors,
-        report: AutoMReport { target_de: auto.target_de, tried, target_met: false, reason },
+        report: AutoMReport {
+            target_de: auto.target_de,
+            tried,
+            target_met: false,
+            reason,
+        },
     })
 }
 
 fn refused_note(refused: &[String]) -> String {
-    if refused.is_empty() { String::new() } else { format!(" ({})", refused.join("; ")) }
+    if refused.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", refused.join("; "))
+    }
 }

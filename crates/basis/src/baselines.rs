@@ -24,10 +24,10 @@
 //! - **full**: the identity basis (m = n), whose coefficient product *is* the n-sample product:
 //!   its error must be ~0 and checks the evaluation itself.
 
-use crate::evaluate::Readout;
 use crate::SharpBasis;
+use crate::evaluate::Readout;
 use nalgebra::{DMatrix, Matrix3, Vector3};
-use sharp_colour::{renderer_rgb::RendererRgb, Observer, RgbSpace};
+use sharp_colour::{Observer, RgbSpace, renderer_rgb::RendererRgb};
 use sharp_spectra::{Grid, SpectrumSet};
 
 /// XYZ predictions of one representation under one light (already normalised and adapted by
@@ -44,12 +44,22 @@ pub(crate) trait Predictor: Sync {
 pub fn identity_basis(grid: Grid) -> SharpBasis {
     let n = grid.len();
     let eye = DMatrix::<f64>::identity(n, n);
-    SharpBasis { grid, q: eye.clone(), t: eye.clone(), basis: eye.clone(), pinv: eye }
+    SharpBasis {
+        grid,
+        q: eye.clone(),
+        t: eye.clone(),
+        basis: eye.clone(),
+        pinv: eye,
+    }
 }
 
 /// Materials as rows of a dense q x n array (row j = material j), for cache-friendly loops.
 pub(crate) fn material_rows(materials: &SpectrumSet) -> Vec<f64> {
-    materials.spectra.iter().flat_map(|s| s.values.iter().copied()).collect()
+    materials
+        .spectra
+        .iter()
+        .flat_map(|s| s.values.iter().copied())
+        .collect()
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -59,7 +69,11 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// `rows (3 x n, row-major) * v`.
 fn apply3(rows: &[f64], v: &[f64]) -> [f64; 3] {
     let n = v.len();
-    [dot(&rows[..n], v), dot(&rows[n..2 * n], v), dot(&rows[2 * n..3 * n], v)]
+    [
+        dot(&rows[..n], v),
+        dot(&rows[n..2 * n], v),
+        dot(&rows[2 * n..3 * n], v),
+    ]
 }
 
 /// `rows (3 x n) * (a .* b)`.
@@ -92,7 +106,11 @@ impl<'a> ExactLight<'a> {
                 weighted[c * n + i] *= light[i];
             }
         }
-        ExactLight { weighted, rows: material_rows, n }
+        ExactLight {
+            weighted,
+            rows: material_rows,
+            n,
+        }
     }
 }
 
@@ -102,7 +120,11 @@ impl Predictor for ExactLight<'_> {
     }
     fn two_bounce(&self, j: usize, k: usize) -> [f64; 3] {
         let n = self.n;
-        apply3_product(&self.weighted, &self.rows[j * n..(j + 1) * n], &self.rows[k * n..(k + 1) * n])
+        apply3_product(
+            &self.weighted,
+            &self.rows[j * n..(j + 1) * n],
+            &self.rows[k * n..(k + 1) * n],
+        )
     }
 }
 
@@ -134,7 +156,11 @@ impl<'a> SharpModel<'a> {
                 weights[c * m + a] = w[(c, a)] * e[a];
             }
         }
-        SharpLight { weights, coeffs: &self.coeffs, m }
+        SharpLight {
+            weights,
+            coeffs: &self.coeffs,
+            m,
+        }
     }
 }
 
@@ -151,7 +177,11 @@ impl Predictor for SharpLight<'_> {
     }
     fn two_bounce(&self, j: usize, k: usize) -> [f64; 3] {
         let m = self.m;
-        apply3_product(&self.weights, &self.coeffs[j * m..(j + 1) * m], &self.coeffs[k * m..(k + 1) * m])
+        apply3_product(
+            &self.weights,
+            &self.coeffs[j * m..(j + 1) * m],
+            &self.coeffs[k * m..(k + 1) * m],
+        )
     }
 }
 
@@ -186,7 +216,12 @@ impl<'a> PeercySurfaceModel<'a> {
             reflected.extend((r * &l).iter());
             display_after.extend(row_major(&(&w * r)));
         }
-        PeercySurfaceLight { w: row_major(&w), reflected, display_after, m }
+        PeercySurfaceLight {
+            w: row_major(&w),
+            reflected,
+            display_after,
+            m,
+        }
     }
 }
 
@@ -207,7 +242,10 @@ impl Predictor for PeercySurfaceLight {
     }
     fn two_bounce(&self, j: usize, k: usize) -> [f64; 3] {
         let m = self.m;
-        apply3(&self.display_after[k * 3 * m..(k + 1) * 3 * m], &self.reflected[j * m..(j + 1) * m])
+        apply3(
+            &self.display_after[k * 3 * m..(k + 1) * 3 * m],
+            &self.reflected[j * m..(j + 1) * m],
+        )
     }
 }
 
@@ -230,7 +268,11 @@ impl<'a> PeercyModel<'a> {
             projected.extend((q * &c).iter());
             coeffs.extend(c.iter());
         }
-        PeercyModel { q, coeffs, projected }
+        PeercyModel {
+            q,
+            coeffs,
+            projected,
+        }
     }
 
     pub(crate) fn for_light(&self, readout: &Readout, light: &[f64]) -> PeercyLight<'_> {
@@ -262,7 +304,13 @@ impl<'a> PeercyModel<'a> {
         let one_rows = row_major(&r);
         // The second bounce projects (Q c1) .* (Q s_k) onto Q before display: fold Q Q^T in.
         let two = r * q * q.transpose();
-        PeercyLight { one_rows, two_rows: row_major(&two), reflected, projected: &self.projected, n }
+        PeercyLight {
+            one_rows,
+            two_rows: row_major(&two),
+            reflected,
+            projected: &self.projected,
+            n,
+        }
     }
 }
 
@@ -287,11 +335,18 @@ pub(crate) struct PeercyLight<'a> {
 
 impl Predictor for PeercyLight<'_> {
     fn one_bounce(&self, j: usize) -> [f64; 3] {
-        apply3(&self.one_rows, &self.reflected[j * self.n..(j + 1) * self.n])
+        apply3(
+            &self.one_rows,
+            &self.reflected[j * self.n..(j + 1) * self.n],
+        )
     }
     fn two_bounce(&self, j: usize, k: usize) -> [f64; 3] {
         let n = self.n;
-        apply3_product(&self.two_rows, &self.reflected[j * n..(j + 1) * n], &self.projected[k * n..(k + 1) * n])
+        apply3_product(
+            &self.two_rows,
+            &self.reflected[j * n..(j + 1) * n],
+            &self.projected[k * n..(k + 1) * n],
+        )
     }
 }
 
@@ -305,8 +360,16 @@ pub(crate) struct RgbModel {
 impl RgbModel {
     pub(crate) fn new(observer: &Observer, space: RgbSpace, materials: &SpectrumSet) -> Self {
         let convention = RendererRgb::new(observer, &space);
-        let albedo = materials.spectra.iter().map(|s| convention.albedo_rgb(&s.values)).collect();
-        RgbModel { space, convention, albedo }
+        let albedo = materials
+            .spectra
+            .iter()
+            .map(|s| convention.albedo_rgb(&s.values))
+            .collect();
+        RgbModel {
+            space,
+            convention,
+            albedo,
+        }
     }
 
     pub(crate) fn for_light(&self, readout: &Readout, light: &[f64]) -> RgbLight<'_> {
@@ -315,9 +378,17 @@ impl RgbModel {
         // Scale so the perfect diffuser (albedo (1,1,1)) lands on the light's white, Y = 100,
         // before the readout's adaptation, exactly like the exact product.
         let white = to_xyz * Vector3::new(e[0], e[1], e[2]);
-        let scale = if white.y != 0.0 { 100.0 / white.y } else { f64::NAN };
+        let scale = if white.y != 0.0 {
+            100.0 / white.y
+        } else {
+            f64::NAN
+        };
         let matrix: Matrix3<f64> = readout.cat * to_xyz * scale;
-        RgbLight { matrix, emission: e, albedo: &self.albedo }
+        RgbLight {
+            matrix,
+            emission: e,
+            albedo: &self.albedo,
+        }
     }
 }
 

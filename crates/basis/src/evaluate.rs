@@ -11,18 +11,18 @@
 //! representation into a 3 x m (or 3 x 3) matrix: the evaluation is dominated by CIEDE2000
 //! itself and runs in parallel with rayon, deterministically (results are collected in order).
 
+use crate::SharpBasis;
 use crate::baselines::{
-    identity_basis, material_rows, ExactLight, PeercyModel, PeercySurfaceModel, Predictor, RgbModel,
-    SharpModel,
+    ExactLight, PeercyModel, PeercySurfaceModel, Predictor, RgbModel, SharpModel, identity_basis,
+    material_rows,
 };
 use crate::pairs::two_bounce_pairs;
 use crate::report::{BounceErrors, ErrorStats, LightErrors};
 use crate::stats::error_stats;
-use crate::SharpBasis;
 use nalgebra::{DMatrix, Matrix3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use sharp_colour::{cat_matrix, delta_e_2000, xyz_to_lab, Cat, Lab, Observer, RgbSpace, Xyz};
+use sharp_colour::{Cat, Lab, Observer, RgbSpace, Xyz, cat_matrix, delta_e_2000, xyz_to_lab};
 use sharp_spectra::{Grid, SpectrumSet};
 use std::collections::BTreeMap;
 use std::fmt;
@@ -67,7 +67,9 @@ impl FromStr for LabReference {
         match s.to_ascii_lowercase().as_str() {
             "light-white" => Ok(LabReference::LightWhite),
             "d65-adapted" => Ok(LabReference::D65Adapted),
-            other => Err(format!("unknown Lab reference `{other}` (expected light-white or d65-adapted)")),
+            other => Err(format!(
+                "unknown Lab reference `{other}` (expected light-white or d65-adapted)"
+            )),
         }
     }
 }
@@ -133,7 +135,12 @@ impl Default for EvalOptions {
             two_bounce_pairs: DEFAULT_TWO_BOUNCE_PAIRS,
             pair_seed: DEFAULT_PAIR_SEED,
             explicit_pairs: None,
-            baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::PcaLightMatrix, Baseline::Full],
+            baselines: vec![
+                Baseline::Rgb,
+                Baseline::Pca,
+                Baseline::PcaLightMatrix,
+                Baseline::Full,
+            ],
         }
     }
 }
@@ -224,11 +231,15 @@ impl Readout {
         let mut rows = vec![0.0; 3 * n];
         for c in 0..3 {
             for i in 0..n {
-                rows[c * n + i] =
-                    k * (cat[(c, 0)] * cmf[0][i] + cat[(c, 1)] * cmf[1][i] + cat[(c, 2)] * cmf[2][i]);
+                rows[c * n + i] = k
+                    * (cat[(c, 0)] * cmf[0][i] + cat[(c, 1)] * cmf[1][i] + cat[(c, 2)] * cmf[2][i]);
             }
         }
-        Ok(Readout { rows, cat, lab_white })
+        Ok(Readout {
+            rows,
+            cat,
+            lab_white,
+        })
     }
 
     /// The readout as a 3 x n matrix.
@@ -237,7 +248,14 @@ impl Readout {
     }
 
     fn lab(&self, xyz: [f64; 3]) -> Lab {
-        xyz_to_lab(Xyz { x: xyz[0], y: xyz[1], z: xyz[2] }, self.lab_white)
+        xyz_to_lab(
+            Xyz {
+                x: xyz[0],
+                y: xyz[1],
+                z: xyz[2],
+            },
+            self.lab_white,
+        )
     }
 }
 
@@ -248,8 +266,10 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// The white D65 Lab is relative to under [`LabReference::D65Adapted`]: D65 from the bundled
 /// library on the evaluation grid, through the same observer (Y = 100).
 pub fn d65_white(observer: &Observer, grid: &Grid) -> Result<Xyz, EvalError> {
-    let d65 = sharp_spectra::library::illuminant("D65", grid)
-        .map_err(|e| EvalError::D65 { grid: *grid, message: e.to_string() })?;
+    let d65 = sharp_spectra::library::illuminant("D65", grid).map_err(|e| EvalError::D65 {
+        grid: *grid,
+        message: e.to_string(),
+    })?;
     Ok(observer.illuminant_white(&d65.values))
 }
 
@@ -273,7 +293,15 @@ pub fn evaluate(
 ) -> Result<Vec<LightErrors>, EvalError> {
     let grid = basis.grid;
     let check = |what: String, found: Grid| -> Result<(), EvalError> {
-        if found == grid { Ok(()) } else { Err(EvalError::GridMismatch { what, expected: grid, found }) }
+        if found == grid {
+            Ok(())
+        } else {
+            Err(EvalError::GridMismatch {
+                what,
+                expected: grid,
+                found,
+            })
+        }
     };
     check("the light set".into(), lights.grid)?;
     check("the material set".into(), materials.grid)?;
@@ -297,7 +325,11 @@ pub fn evaluate(
     let pairs = match &opts.explicit_pairs {
         Some(p) => {
             if let Some(&(j, k)) = p.iter().find(|&&(j, k)| j.max(k) >= materials.len()) {
-                return Err(EvalError::BadPair { j, k, materials: materials.len() });
+                return Err(EvalError::BadPair {
+                    j,
+                    k,
+                    materials: materials.len(),
+                });
             }
             p.clone()
         }
@@ -319,9 +351,13 @@ pub fn evaluate(
         .iter()
         .map(|b| {
             let p = match b {
-                Baseline::Rgb => Prepared::Rgb(RgbModel::new(observer, RgbSpace::srgb(), materials)),
+                Baseline::Rgb => {
+                    Prepared::Rgb(RgbModel::new(observer, RgbSpace::srgb(), materials))
+                }
                 Baseline::Pca => Prepared::Pca(PeercySurfaceModel::new(&basis.q, materials)),
-                Baseline::PcaLightMatrix => Prepared::PcaLight(PeercyModel::new(&basis.q, materials)),
+                Baseline::PcaLightMatrix => {
+                    Prepared::PcaLight(PeercyModel::new(&basis.q, materials))
+                }
                 Baseline::Full => Prepared::Sharp(SharpModel::new(&full_basis, materials)),
                 Baseline::Basis { basis, .. } => Prepared::Sharp(SharpModel::new(basis, materials)),
             };
@@ -335,24 +371,66 @@ pub fn evaluate(
         let readout = Readout::new(observer, e, &light.name, opts.lab_reference, d65)?;
         let exact_model = ExactLight::new(&readout, e, &rows);
         let exact = ExactLabs {
-            one: (0..materials.len()).into_par_iter().map(|j| readout.lab(exact_model.one_bounce(j))).collect(),
-            two: pairs.par_iter().map(|&(j, k)| readout.lab(exact_model.two_bounce(j, k))).collect(),
+            one: (0..materials.len())
+                .into_par_iter()
+                .map(|j| readout.lab(exact_model.one_bounce(j)))
+                .collect(),
+            two: pairs
+                .par_iter()
+                .map(|&(j, k)| readout.lab(exact_model.two_bounce(j, k)))
+                .collect(),
         };
-        let sharp_errors =
-            bounce_errors(&sharp.for_light(&readout, e), &readout, &exact, &pairs, "sharp", &light.name)?;
+        let sharp_errors = bounce_errors(
+            &sharp.for_light(&readout, e),
+            &readout,
+            &exact,
+            &pairs,
+            "sharp",
+            &light.name,
+        )?;
         let mut baselines = BTreeMap::new();
         for (name, p) in &prepared {
             let errors = match p {
-                Prepared::Sharp(m) => bounce_errors(&m.for_light(&readout, e), &readout, &exact, &pairs, name, &light.name)?,
-                Prepared::Pca(m) => bounce_errors(&m.for_light(&readout, e), &readout, &exact, &pairs, name, &light.name)?,
-                Prepared::PcaLight(m) => bounce_errors(&m.for_light(&readout, e), &readout, &exact, &pairs, name, &light.name)?,
-                Prepared::Rgb(m) => {
-                    bounce_errors(&m.for_light(&readout, e), &readout, &exact, &pairs, name, &light.name)?
-                }
+                Prepared::Sharp(m) => bounce_errors(
+                    &m.for_light(&readout, e),
+                    &readout,
+                    &exact,
+                    &pairs,
+                    name,
+                    &light.name,
+                )?,
+                Prepared::Pca(m) => bounce_errors(
+                    &m.for_light(&readout, e),
+                    &readout,
+                    &exact,
+                    &pairs,
+                    name,
+                    &light.name,
+                )?,
+                Prepared::PcaLight(m) => bounce_errors(
+                    &m.for_light(&readout, e),
+                    &readout,
+                    &exact,
+                    &pairs,
+                    name,
+                    &light.name,
+                )?,
+                Prepared::Rgb(m) => bounce_errors(
+                    &m.for_light(&readout, e),
+                    &readout,
+                    &exact,
+                    &pairs,
+                    name,
+                    &light.name,
+                )?,
             };
             baselines.insert(name.clone(), errors);
         }
-        out.push(LightErrors { light: light.name.clone(), sharp: sharp_errors, baselines });
+        out.push(LightErrors {
+            light: light.name.clone(),
+            sharp: sharp_errors,
+            baselines,
+        });
     }
     Ok(out)
 }
@@ -383,11 +461,16 @@ fn bounce_errors<P: Predictor>(
         let two: Vec<f64> = pairs
             .par_iter()
             .zip(exact.two.par_iter())
-            .map(|(&(j, k), reference)| delta_e_2000(readout.lab(model.two_bounce(j, k)), *reference))
+            .map(|(&(j, k), reference)| {
+                delta_e_2000(readout.lab(model.two_bounce(j, k)), *reference)
+            })
             .collect();
         Some(error_stats(&two).ok_or_else(|| non_finite("two bounces"))?)
     };
-    Ok(BounceErrors { one_bounce, two_bounce })
+    Ok(BounceErrors {
+        one_bounce,
+        two_bounce,
+    })
 }
 
 /// The worst p99 over every light and both bounces of the sharp basis: what `--m auto`
@@ -399,4 +482,3 @@ pub fn worst_p99(errors: &[LightErrors]) -> f64 {
         .map(|s: ErrorStats| s.p99)
         .fold(0.0, f64::max)
 }
-

@@ -6,17 +6,19 @@
 //! from several starts (closed form, Drew-Finlayson, band boxes, seeded random bands) with
 //! Levenberg-Marquardt under a conditioning penalty; order T's columns by wavelength; report.
 
+use crate::SharpBasis;
 use crate::pca::{pca_basis, signal_rank};
+use crate::sharpen::FitData;
 use crate::sharpen::closed_form::{closed_form_one_light, mean_k_start};
 use crate::sharpen::direct::direct_objective;
 use crate::sharpen::drew_finlayson::{default_intervals, df_directions};
 use crate::sharpen::objective::{Evaluation, Objective};
 use crate::sharpen::reduced::reduced_objective;
-use crate::sharpen::refine::{refine, LmOptions};
+use crate::sharpen::refine::{LmOptions, refine};
 use crate::sharpen::starts::{box_directions, equal_bands, random_directions, scale_columns};
-use crate::sharpen::FitData;
-use crate::signals::{light_scales, pair_factors, pca_signals, sample_pairs, LightWeighting, SecondBouncePairs};
-use crate::SharpBasis;
+use crate::signals::{
+    LightWeighting, SecondBouncePairs, light_scales, pair_factors, pca_signals, sample_pairs,
+};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -180,7 +182,9 @@ pub enum FitError {
     #[error("no {0} to fit")]
     Empty(&'static str),
     /// Lights and materials are on different grids.
-    #[error("lights are on grid {lights} but materials on {materials}: resample both onto one grid")]
+    #[error(
+        "lights are on grid {lights} but materials on {materials}: resample both onto one grid"
+    )]
     GridMismatch {
         /// Grid of the lights.
         lights: String,
@@ -230,7 +234,9 @@ pub enum FitError {
         n: usize,
     },
     /// m above the numerical rank of the signals.
-    #[error("m = {m} exceeds the numerical rank {rank} of the colour signals: use m <= {rank} or more varied lights/materials")]
+    #[error(
+        "m = {m} exceeds the numerical rank {rank} of the colour signals: use m <= {rank} or more varied lights/materials"
+    )]
     MAboveRank {
         /// Requested m.
         m: usize,
@@ -241,7 +247,9 @@ pub enum FitError {
     #[error("invalid fit option: {0}")]
     InvalidOption(String),
     /// No start gave a T within the conditioning bound.
-    #[error("the best sharpening transform has cond(T) = {cond:.3e}, above the bound {max_cond} even with the conditioning penalty; raise max_cond, lower m, or add second bounces")]
+    #[error(
+        "the best sharpening transform has cond(T) = {cond:.3e}, above the bound {max_cond} even with the conditioning penalty; raise max_cond, lower m, or add second bounces"
+    )]
     IllConditioned {
         /// Best cond(T) reached.
         cond: f64,
@@ -260,7 +268,12 @@ pub const DIRECT_MAX_PAIRS: usize = 250_000;
 pub const DIRECT_MAX_JACOBIAN: usize = 40_000_000;
 
 /// Fit a sharp basis of `m` vectors to `lights` x `materials` (both on the same grid).
-pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: &FitOptions) -> Result<FitOutcome, FitError> {
+pub fn fit_basis(
+    lights: &SpectrumSet,
+    materials: &SpectrumSet,
+    m: usize,
+    opts: &FitOptions,
+) -> Result<FitOutcome, FitError> {
     validate(lights, materials, opts)?;
     let grid = lights.grid;
     let n = grid.len();
@@ -321,7 +334,10 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
                     "the direct solver would enumerate {qn}^2 second-bounce pairs (limit {DIRECT_MAX_PAIRS}): set second_bounce_pairs or use the reduced solver, which handles all pairs exactly"
                 )));
             }
-            Some(pair_factors(&s, &SecondBouncePairs::Sampled(sample_pairs(qn, usize::MAX, 0))))
+            Some(pair_factors(
+                &s,
+                &SecondBouncePairs::Sampled(sample_pairs(qn, usize::MAX, 0)),
+            ))
         }
         (Some(pp), _) => Some(pair_factors(&s, pp)),
     };
@@ -348,21 +364,33 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
         _ => reduced_objective(&data),
     };
 
-    let intervals = opts.df_intervals.clone().unwrap_or_else(|| default_intervals(&grid, m));
+    let intervals = opts
+        .df_intervals
+        .clone()
+        .unwrap_or_else(|| default_intervals(&grid, m));
     let df_start = df_directions(&q, &grid, &intervals).map(|v| scale_columns(&objective, &v));
 
     let (t, eval, starts_tried) = match opts.solver {
         Solver::DrewFinlayson => {
-            let t = df_start?.ok_or(FitError::Numerical("Drew-Finlayson directions are singular"))?;
-            let (eval, _) = objective.evaluate(&t, false).ok_or(FitError::Numerical("Drew-Finlayson T is singular"))?;
+            let t = df_start?.ok_or(FitError::Numerical(
+                "Drew-Finlayson directions are singular",
+            ))?;
+            let (eval, _) = objective
+                .evaluate(&t, false)
+                .ok_or(FitError::Numerical("Drew-Finlayson T is singular"))?;
             (t, eval, 1)
         }
         Solver::ClosedForm => {
             let mut best: Option<(DMatrix<f64>, Evaluation, usize)> = None;
             for (i, block) in objective.one.iter().enumerate() {
-                let Some((t, exact)) = closed_form_one_light(&objective, block) else { continue };
+                let Some((t, exact)) = closed_form_one_light(&objective, block) else {
+                    continue;
+                };
                 if !exact {
-                    notes.push(format!("closed form for '{}': complex eigenpair, real parts used (not exact)", names[i]));
+                    notes.push(format!(
+                        "closed form for '{}': complex eigenpair, real parts used (not exact)",
+                        names[i]
+                    ));
                 }
                 if let Some((ev, _)) = objective.evaluate(&t, false) {
                     if best.as_ref().is_none_or(|b| ev.total < b.1.total) {
@@ -370,9 +398,13 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
                     }
                 }
             }
-            let (t, ev, i) = best.ok_or(FitError::Numerical("no light gave a closed-form solution"))?;
+            let (t, ev, i) =
+                best.ok_or(FitError::Numerical("no light gave a closed-form solution"))?;
             if p > 1 {
-                notes.push(format!("closed form of light '{}' (best of {p} per-light solutions on all lights)", names[i]));
+                notes.push(format!(
+                    "closed form of light '{}' (best of {p} per-light solutions on all lights)",
+                    names[i]
+                ));
             }
             (t, ev, p)
         }
@@ -394,17 +426,27 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
             if let Some(t) = scale_columns(&objective, &box_directions(&q, &equal_bands(n, m))) {
                 starts.push(("equal bands".into(), t));
             }
-            for (k, v) in random_directions(&q, opts.random_starts, opts.seed).into_iter().enumerate() {
+            for (k, v) in random_directions(&q, opts.random_starts, opts.seed)
+                .into_iter()
+                .enumerate()
+            {
                 if let Some(t) = scale_columns(&objective, &v) {
                     starts.push((format!("random bands #{k}"), t));
                 }
             }
             if starts.is_empty() {
-                return Err(FitError::Numerical("no usable start for the sharpening solve"));
+                return Err(FitError::Numerical(
+                    "no usable start for the sharpening solve",
+                ));
             }
-            let ropts = LmOptions { patience: opts.lm_patience, ..LmOptions::default() };
-            let results: Vec<Option<(DMatrix<f64>, Evaluation, u64)>> =
-                starts.par_iter().map(|(_, t0)| refine(&objective, t0, &ropts)).collect();
+            let ropts = LmOptions {
+                patience: opts.lm_patience,
+                ..LmOptions::default()
+            };
+            let results: Vec<Option<(DMatrix<f64>, Evaluation, u64)>> = starts
+                .par_iter()
+                .map(|(_, t0)| refine(&objective, t0, &ropts))
+                .collect();
             let mut best: Option<(usize, DMatrix<f64>, Evaluation, u64)> = None;
             let totals: Vec<f64> = results.iter().flatten().map(|r| r.1.total).collect();
             for (i, r) in results.into_iter().enumerate() {
@@ -415,7 +457,10 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
                 }
             }
             let (i, t, ev, iters) = best.ok_or(FitError::Numerical("every start diverged"))?;
-            let agree = totals.iter().filter(|&&c| c <= ev.total * (1.0 + 1e-6)).count();
+            let agree = totals
+                .iter()
+                .filter(|&&c| c <= ev.total * (1.0 + 1e-6))
+                .count();
             notes.push(format!(
                 "best of {} starts: {} ({iters} Jacobians); {agree} of {} starts reached this minimum to 1e-6",
                 starts.len(),
@@ -423,16 +468,27 @@ pub fn fit_basis(lights: &SpectrumSet, materials: &SpectrumSet, m: usize, opts: 
                 totals.len()
             ));
             if ev.cond > opts.max_cond * 1.05 {
-                return Err(FitError::IllConditioned { cond: ev.cond, max_cond: opts.max_cond });
+                return Err(FitError::IllConditioned {
+                    cond: ev.cond,
+                    max_cond: opts.max_cond,
+                });
             }
             (t, ev, starts.len())
         }
     };
     if eval.penalty > 0.0 {
-        notes.push(format!("cond(T) = {:.2} at the bound {}: conditioning penalty {:.3e} active", eval.cond, opts.max_cond, eval.penalty));
+        notes.push(format!(
+            "cond(T) = {:.2} at the bound {}: conditioning penalty {:.3e} active",
+            eval.cond, opts.max_cond, eval.penalty
+        ));
     }
-    if eval.cond > opts.max_cond && matches!(opts.solver, Solver::ClosedForm | Solver::DrewFinlayson) {
-        notes.push(format!("cond(T) = {:.3e} exceeds max_cond = {} ({} is not regularised)", eval.cond, opts.max_cond, opts.solver));
+    if eval.cond > opts.max_cond
+        && matches!(opts.solver, Solver::ClosedForm | Solver::DrewFinlayson)
+    {
+        notes.push(format!(
+            "cond(T) = {:.3e} exceeds max_cond = {} ({} is not regularised)",
+            eval.cond, opts.max_cond, opts.solver
+        ));
     }
     let t = order_columns(&q, &t);
     let basis = make_basis(grid, q, t).ok_or(FitError::Numerical("T is singular"))?;
@@ -465,7 +521,11 @@ fn order_columns(q: &DMatrix<f64>, t: &DMatrix<f64>) -> DMatrix<f64> {
     let centroid = |k: usize| {
         let col = basis.column(k);
         let w: f64 = col.iter().map(|x| x * x).sum();
-        col.iter().enumerate().map(|(i, x)| i as f64 * x * x).sum::<f64>() / w
+        col.iter()
+            .enumerate()
+            .map(|(i, x)| i as f64 * x * x)
+            .sum::<f64>()
+            / w
     };
     let mut order: Vec<usize> = (0..t.ncols()).collect();
     order.sort_by(|&a, &b| centroid(a).total_cmp(&centroid(b)));
@@ -476,15 +536,25 @@ fn make_basis(grid: sharp_spectra::Grid, q: DMatrix<f64>, t: DMatrix<f64>) -> Op
     let tinv = t.clone().try_inverse()?;
     let basis = &q * &t;
     let pinv = tinv * q.transpose();
-    Some(SharpBasis { grid, q, t, basis, pinv })
+    Some(SharpBasis {
+        grid,
+        q,
+        t,
+        basis,
+        pinv,
+    })
 }
 
 /// `(x_bar + y_bar + z_bar) / max`, floored (CIE 1931 2 degree).
 fn observer_weights(grid: &sharp_spectra::Grid) -> Vec<f64> {
     let o = sharp_colour::Observer::cie1931_2(grid);
-    let sum: Vec<f64> = (0..grid.len()).map(|i| o.x_bar[i] + o.y_bar[i] + o.z_bar[i]).collect();
+    let sum: Vec<f64> = (0..grid.len())
+        .map(|i| o.x_bar[i] + o.y_bar[i] + o.z_bar[i])
+        .collect();
     let top = sum.iter().cloned().fold(0.0, f64::max);
-    sum.iter().map(|v| (v / top).max(OBSERVER_WEIGHT_FLOOR)).collect()
+    sum.iter()
+        .map(|v| (v / top).max(OBSERVER_WEIGHT_FLOOR))
+        .collect()
 }
 
 /// CIE 1931 2 degree y-bar sampled on the grid (for equal-luminance weighting).
@@ -492,7 +562,11 @@ fn luminance_weights(grid: &sharp_spectra::Grid) -> Vec<f64> {
     sharp_colour::Observer::cie1931_2(grid).y_bar
 }
 
-fn validate(lights: &SpectrumSet, materials: &SpectrumSet, opts: &FitOptions) -> Result<(), FitError> {
+fn validate(
+    lights: &SpectrumSet,
+    materials: &SpectrumSet,
+    opts: &FitOptions,
+) -> Result<(), FitError> {
     if lights.is_empty() {
         return Err(FitError::Empty("lights"));
     }
@@ -500,16 +574,26 @@ fn validate(lights: &SpectrumSet, materials: &SpectrumSet, opts: &FitOptions) ->
         return Err(FitError::Empty("materials"));
     }
     if lights.grid != materials.grid {
-        return Err(FitError::GridMismatch { lights: lights.grid.to_string(), materials: materials.grid.to_string() });
+        return Err(FitError::GridMismatch {
+            lights: lights.grid.to_string(),
+            materials: materials.grid.to_string(),
+        });
     }
     let grid = lights.grid;
     for (kind, set) in [("light", lights), ("material", materials)] {
         for s in &set.spectra {
             if s.values.len() != grid.len() {
-                return Err(FitError::GridMismatch { lights: grid.to_string(), materials: format!("{} samples in '{}'", s.values.len(), s.name) });
+                return Err(FitError::GridMismatch {
+                    lights: grid.to_string(),
+                    materials: format!("{} samples in '{}'", s.values.len(), s.name),
+                });
             }
             if let Some(i) = s.values.iter().position(|v| !v.is_finite()) {
-                return Err(FitError::NonFinite { kind, name: s.name.clone(), wavelength_nm: grid.wavelength(i) });
+                return Err(FitError::NonFinite {
+                    kind,
+                    name: s.name.clone(),
+                    wavelength_nm: grid.wavelength(i),
+                });
             }
         }
     }
@@ -518,23 +602,40 @@ fn validate(lights: &SpectrumSet, materials: &SpectrumSet, opts: &FitOptions) ->
         // goes below -1 % of its peak is wrong data
         let floor = -0.01 * s.values.iter().cloned().fold(0.0, f64::max);
         if let Some(i) = s.values.iter().position(|&v| v < floor) {
-            return Err(FitError::NegativeLight { name: s.name.clone(), wavelength_nm: grid.wavelength(i), value: s.values[i] });
+            return Err(FitError::NegativeLight {
+                name: s.name.clone(),
+                wavelength_nm: grid.wavelength(i),
+                value: s.values[i],
+            });
         }
         if s.values.iter().all(|&v| v == 0.0) {
-            return Err(FitError::DarkLight { name: s.name.clone() });
+            return Err(FitError::DarkLight {
+                name: s.name.clone(),
+            });
         }
     }
     if opts.bounces != 1 && opts.bounces != 2 {
-        return Err(FitError::InvalidOption(format!("bounces must be 1 or 2, not {}", opts.bounces)));
+        return Err(FitError::InvalidOption(format!(
+            "bounces must be 1 or 2, not {}",
+            opts.bounces
+        )));
     }
     if !(opts.two_bounce_weight >= 0.0 && opts.two_bounce_weight.is_finite()) {
-        return Err(FitError::InvalidOption(format!("two_bounce_weight must be finite and >= 0, not {}", opts.two_bounce_weight)));
+        return Err(FitError::InvalidOption(format!(
+            "two_bounce_weight must be finite and >= 0, not {}",
+            opts.two_bounce_weight
+        )));
     }
     if !(opts.max_cond > 1.0) {
-        return Err(FitError::InvalidOption(format!("max_cond must be > 1, not {}", opts.max_cond)));
+        return Err(FitError::InvalidOption(format!(
+            "max_cond must be > 1, not {}",
+            opts.max_cond
+        )));
     }
     if opts.lm_patience == 0 {
-        return Err(FitError::InvalidOption("lm_patience must be at least 1".into()));
+        return Err(FitError::InvalidOption(
+            "lm_patience must be at least 1".into(),
+        ));
     }
     Ok(())
 }
@@ -542,7 +643,7 @@ fn validate(lights: &SpectrumSet, materials: &SpectrumSet, opts: &FitOptions) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sharpen::test_data::{lights, materials, N};
+    use crate::sharpen::test_data::{N, lights, materials};
     use sharp_spectra::{Grid, SampledSpectrum, SpectrumKind};
 
     fn grid() -> Grid {
@@ -558,13 +659,18 @@ mod tests {
             spectra: x
                 .column_iter()
                 .enumerate()
-                .map(|(i, c)| SampledSpectrum::new(format!("{prefix}{i}"), g, c.iter().copied().collect()))
+                .map(|(i, c)| {
+                    SampledSpectrum::new(format!("{prefix}{i}"), g, c.iter().copied().collect())
+                })
                 .collect(),
         }
     }
 
     fn scene() -> (SpectrumSet, SpectrumSet) {
-        (set(&lights(), SpectrumKind::Illuminant, "light"), set(&materials(150, 3), SpectrumKind::Reflectance, "mat"))
+        (
+            set(&lights(), SpectrumKind::Illuminant, "light"),
+            set(&materials(150, 3), SpectrumKind::Reflectance, "mat"),
+        )
     }
 
     #[test]
@@ -578,12 +684,30 @@ mod tests {
         assert!((b.q.transpose() * &b.q - DMatrix::<f64>::identity(6, 6)).norm() < 1e-12);
         assert!(out.cond_t <= opts.max_cond * 1.05 && out.cond_t >= 1.0);
         assert!(out.cost_one_bounce > 0.0 && out.cost_two_bounce > 0.0);
-        assert!((out.cost - (out.cost_one_bounce + opts.two_bounce_weight * out.cost_two_bounce)).abs() <= 1e-12 + out.cost * 1e-9 || out.notes.iter().any(|n| n.contains("penalty")));
+        assert!(
+            (out.cost - (out.cost_one_bounce + opts.two_bounce_weight * out.cost_two_bounce)).abs()
+                <= 1e-12 + out.cost * 1e-9
+                || out.notes.iter().any(|n| n.contains("penalty"))
+        );
         assert_eq!(out.rank, N.min(out.singular_values.len()));
         assert!(out.starts_tried >= 3 + 1 + 1 + 1);
         for solver in [Solver::ClosedForm, Solver::DrewFinlayson] {
-            let base = fit_basis(&l, &s, 6, &FitOptions { solver, ..opts.clone() }).unwrap();
-            assert!(out.cost <= base.cost, "{solver}: reduced {} vs {}", out.cost, base.cost);
+            let base = fit_basis(
+                &l,
+                &s,
+                6,
+                &FitOptions {
+                    solver,
+                    ..opts.clone()
+                },
+            )
+            .unwrap();
+            assert!(
+                out.cost <= base.cost,
+                "{solver}: reduced {} vs {}",
+                out.cost,
+                base.cost
+            );
         }
     }
 
@@ -594,35 +718,105 @@ mod tests {
         let b = fit_basis(&l, &s, 5, &FitOptions::default()).unwrap();
         assert_eq!(a, b);
         // the thread count does not matter either
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
         let c = pool.install(|| fit_basis(&l, &s, 5, &FitOptions::default()).unwrap());
         assert_eq!(a, c);
     }
 
     #[test]
     fn direct_and_reduced_fits_agree_on_a_small_scene() {
-        let l = set(&lights().columns(0, 2).into_owned(), SpectrumKind::Illuminant, "light");
+        let l = set(
+            &lights().columns(0, 2).into_owned(),
+            SpectrumKind::Illuminant,
+            "light",
+        );
         let s = set(&materials(40, 8), SpectrumKind::Reflectance, "mat");
-        let opts = FitOptions { second_bounce_pairs: 200, random_starts: 1, lm_patience: 50, ..FitOptions::default() };
+        let opts = FitOptions {
+            second_bounce_pairs: 200,
+            random_starts: 1,
+            lm_patience: 50,
+            ..FitOptions::default()
+        };
         let r = fit_basis(&l, &s, 5, &opts).unwrap();
-        let d = fit_basis(&l, &s, 5, &FitOptions { solver: Solver::Direct, ..opts.clone() }).unwrap();
-        assert!((r.cost - d.cost).abs() < 1e-6 * r.cost, "reduced {} direct {}", r.cost, d.cost);
+        let d = fit_basis(
+            &l,
+            &s,
+            5,
+            &FitOptions {
+                solver: Solver::Direct,
+                ..opts.clone()
+            },
+        )
+        .unwrap();
+        assert!(
+            (r.cost - d.cost).abs() < 1e-6 * r.cost,
+            "reduced {} direct {}",
+            r.cost,
+            d.cost
+        );
         // all pairs: the direct solver enumerates 1600 pairs, the reduced one uses the factor
-        let opts = FitOptions { second_bounce_pairs: 0, ..opts };
+        let opts = FitOptions {
+            second_bounce_pairs: 0,
+            ..opts
+        };
         let r = fit_basis(&l, &s, 5, &opts).unwrap();
-        let d = fit_basis(&l, &s, 5, &FitOptions { solver: Solver::Direct, ..opts.clone() }).unwrap();
-        assert!((r.cost - d.cost).abs() < 1e-6 * r.cost, "reduced {} direct {}", r.cost, d.cost);
+        let d = fit_basis(
+            &l,
+            &s,
+            5,
+            &FitOptions {
+                solver: Solver::Direct,
+                ..opts.clone()
+            },
+        )
+        .unwrap();
+        assert!(
+            (r.cost - d.cost).abs() < 1e-6 * r.cost,
+            "reduced {} direct {}",
+            r.cost,
+            d.cost
+        );
     }
 
     #[test]
     fn one_light_one_bounce_closed_form_is_optimal() {
-        let l = set(&lights().columns(2, 1).into_owned(), SpectrumKind::Illuminant, "f");
+        let l = set(
+            &lights().columns(2, 1).into_owned(),
+            SpectrumKind::Illuminant,
+            "f",
+        );
         let s = set(&materials(100, 4), SpectrumKind::Reflectance, "mat");
-        let opts = FitOptions { bounces: 1, max_cond: 1e6, ..FitOptions::default() };
-        let cf = fit_basis(&l, &s, 6, &FitOptions { solver: Solver::ClosedForm, ..opts.clone() }).unwrap();
+        let opts = FitOptions {
+            bounces: 1,
+            max_cond: 1e6,
+            ..FitOptions::default()
+        };
+        let cf = fit_basis(
+            &l,
+            &s,
+            6,
+            &FitOptions {
+                solver: Solver::ClosedForm,
+                ..opts.clone()
+            },
+        )
+        .unwrap();
         let red = fit_basis(&l, &s, 6, &opts).unwrap();
-        assert!(red.cost >= cf.cost * (1.0 - 1e-9), "nothing beats the closed form: {} < {}", red.cost, cf.cost);
-        assert!(red.cost <= cf.cost * (1.0 + 1e-6), "the solve starts from it: {} vs {}", red.cost, cf.cost);
+        assert!(
+            red.cost >= cf.cost * (1.0 - 1e-9),
+            "nothing beats the closed form: {} < {}",
+            red.cost,
+            cf.cost
+        );
+        assert!(
+            red.cost <= cf.cost * (1.0 + 1e-6),
+            "the solve starts from it: {} vs {}",
+            red.cost,
+            cf.cost
+        );
     }
 
     #[test]
@@ -630,51 +824,148 @@ mod tests {
         let (l, s) = scene();
         let o = FitOptions::default();
         let empty = SpectrumSet::new(grid(), SpectrumKind::Reflectance);
-        assert_eq!(fit_basis(&l, &empty, 4, &o).unwrap_err(), FitError::Empty("materials"));
-        assert_eq!(fit_basis(&SpectrumSet::new(grid(), SpectrumKind::Illuminant), &s, 4, &o).unwrap_err(), FitError::Empty("lights"));
+        assert_eq!(
+            fit_basis(&l, &empty, 4, &o).unwrap_err(),
+            FitError::Empty("materials")
+        );
+        assert_eq!(
+            fit_basis(
+                &SpectrumSet::new(grid(), SpectrumKind::Illuminant),
+                &s,
+                4,
+                &o
+            )
+            .unwrap_err(),
+            FitError::Empty("lights")
+        );
         let mut nan = s.clone();
         nan.spectra[7].values[3] = f64::NAN;
         let err = fit_basis(&l, &nan, 4, &o).unwrap_err();
-        assert_eq!(err.to_string(), "material 'mat7' has a non-finite value at 430 nm");
+        assert_eq!(
+            err.to_string(),
+            "material 'mat7' has a non-finite value at 430 nm"
+        );
         let mut neg = l.clone();
         neg.spectra[1].values[0] = -1.0;
-        assert!(matches!(fit_basis(&neg, &s, 4, &o), Err(FitError::NegativeLight { .. })));
+        assert!(matches!(
+            fit_basis(&neg, &s, 4, &o),
+            Err(FitError::NegativeLight { .. })
+        ));
         neg.spectra[1].values[0] = -1e-4; // interpolation ringing is tolerated
-        assert!(fit_basis(&neg, &s, 3, &FitOptions { random_starts: 0, ..o.clone() }).is_ok());
+        assert!(
+            fit_basis(
+                &neg,
+                &s,
+                3,
+                &FitOptions {
+                    random_starts: 0,
+                    ..o.clone()
+                }
+            )
+            .is_ok()
+        );
         // 600 materials, 100,000 sampled pairs, 3 lights, m = 6: a 1.8 M x 36 Jacobian
         let many = set(&materials(600, 2), SpectrumKind::Reflectance, "m");
-        let huge = FitOptions { solver: Solver::Direct, second_bounce_pairs: 100_000, ..o.clone() };
-        assert!(matches!(fit_basis(&l, &many, 6, &huge), Err(FitError::InvalidOption(ref msg)) if msg.contains("Jacobian")));
+        let huge = FitOptions {
+            solver: Solver::Direct,
+            second_bounce_pairs: 100_000,
+            ..o.clone()
+        };
+        assert!(
+            matches!(fit_basis(&l, &many, 6, &huge), Err(FitError::InvalidOption(ref msg)) if msg.contains("Jacobian"))
+        );
         let mut dark = l.clone();
         dark.spectra[0].values.iter_mut().for_each(|v| *v = 0.0);
-        assert!(matches!(fit_basis(&dark, &s, 4, &o), Err(FitError::DarkLight { .. })));
+        assert!(matches!(
+            fit_basis(&dark, &s, 4, &o),
+            Err(FitError::DarkLight { .. })
+        ));
         let mut other = s.clone();
         other.grid = Grid::new(400.0, 700.0, 5.0).unwrap();
-        assert!(matches!(fit_basis(&l, &other, 4, &o), Err(FitError::GridMismatch { .. })));
-        assert!(matches!(fit_basis(&l, &s, 0, &o), Err(FitError::InvalidM { .. })));
-        assert!(matches!(fit_basis(&l, &s, 32, &o), Err(FitError::InvalidM { .. })));
-        let two = SpectrumSet { spectra: s.spectra[..2].to_vec(), ..s.clone() };
-        let one_light = SpectrumSet { spectra: l.spectra[..1].to_vec(), ..l.clone() };
-        let one = FitOptions { bounces: 1, ..o.clone() };
-        assert_eq!(fit_basis(&one_light, &two, 3, &one).unwrap_err(), FitError::MAboveRank { m: 3, rank: 2 });
+        assert!(matches!(
+            fit_basis(&l, &other, 4, &o),
+            Err(FitError::GridMismatch { .. })
+        ));
+        assert!(matches!(
+            fit_basis(&l, &s, 0, &o),
+            Err(FitError::InvalidM { .. })
+        ));
+        assert!(matches!(
+            fit_basis(&l, &s, 32, &o),
+            Err(FitError::InvalidM { .. })
+        ));
+        let two = SpectrumSet {
+            spectra: s.spectra[..2].to_vec(),
+            ..s.clone()
+        };
+        let one_light = SpectrumSet {
+            spectra: l.spectra[..1].to_vec(),
+            ..l.clone()
+        };
+        let one = FitOptions {
+            bounces: 1,
+            ..o.clone()
+        };
+        assert_eq!(
+            fit_basis(&one_light, &two, 3, &one).unwrap_err(),
+            FitError::MAboveRank { m: 3, rank: 2 }
+        );
         for bad in [
-            FitOptions { bounces: 3, ..o.clone() },
-            FitOptions { two_bounce_weight: f64::NAN, ..o.clone() },
-            FitOptions { max_cond: 0.5, ..o.clone() },
-            FitOptions { df_intervals: Some(vec![(400.0, 500.0)]), solver: Solver::DrewFinlayson, ..o.clone() },
+            FitOptions {
+                bounces: 3,
+                ..o.clone()
+            },
+            FitOptions {
+                two_bounce_weight: f64::NAN,
+                ..o.clone()
+            },
+            FitOptions {
+                max_cond: 0.5,
+                ..o.clone()
+            },
+            FitOptions {
+                df_intervals: Some(vec![(400.0, 500.0)]),
+                solver: Solver::DrewFinlayson,
+                ..o.clone()
+            },
         ] {
-            assert!(matches!(fit_basis(&l, &s, 4, &bad), Err(FitError::InvalidOption(_))), "{bad:?}");
+            assert!(
+                matches!(fit_basis(&l, &s, 4, &bad), Err(FitError::InvalidOption(_))),
+                "{bad:?}"
+            );
         }
         let big = set(&materials(600, 1), SpectrumKind::Reflectance, "m");
-        assert!(matches!(fit_basis(&l, &big, 4, &FitOptions { solver: Solver::Direct, ..o }), Err(FitError::InvalidOption(_))));
+        assert!(matches!(
+            fit_basis(
+                &l,
+                &big,
+                4,
+                &FitOptions {
+                    solver: Solver::Direct,
+                    ..o
+                }
+            ),
+            Err(FitError::InvalidOption(_))
+        ));
     }
 
     #[test]
     fn solver_names_round_trip() {
-        for s in [Solver::Direct, Solver::Reduced, Solver::ClosedForm, Solver::DrewFinlayson] {
+        for s in [
+            Solver::Direct,
+            Solver::Reduced,
+            Solver::ClosedForm,
+            Solver::DrewFinlayson,
+        ] {
             assert_eq!(s.name().parse::<Solver>().unwrap(), s);
-            assert_eq!(serde_json::to_string(&s).unwrap(), format!("\"{}\"", s.name()));
-            assert_eq!(serde_json::from_str::<Solver>(&format!("\"{}\"", s.name())).unwrap(), s);
+            assert_eq!(
+                serde_json::to_string(&s).unwrap(),
+                format!("\"{}\"", s.name())
+            );
+            assert_eq!(
+                serde_json::from_str::<Solver>(&format!("\"{}\"", s.name())).unwrap(),
+                s
+            );
         }
         assert!("newton".parse::<Solver>().is_err());
     }

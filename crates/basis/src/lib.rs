@@ -9,10 +9,10 @@ pub mod pca;
 pub mod report;
 pub mod sharp_basis;
 pub mod sharpen;
-pub mod stats;
 pub mod signals;
+pub mod stats;
 
-pub use fit::{fit_basis, FitError, FitOptions, FitOutcome, Solver, SpectralWeighting};
+pub use fit::{FitError, FitOptions, FitOutcome, Solver, SpectralWeighting, fit_basis};
 pub use pca::{pca_basis, signal_rank};
 pub use report::{AutoMReport, BounceErrors, ErrorStats, FitReport, InputFile, LightErrors};
 pub use sharp_basis::SharpBasis;

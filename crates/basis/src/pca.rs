@@ -38,14 +38,19 @@ pub fn pca_basis(signals: &DMatrix<f64>, m: usize) -> Result<(DMatrix<f64>, Vec<
         return Err(FitError::Empty("colour signals"));
     }
     if let Some(pos) = signals.iter().position(|v| !v.is_finite()) {
-        return Err(FitError::NonFiniteSignal { row: pos % n, column: pos / n });
+        return Err(FitError::NonFiniteSignal {
+            row: pos % n,
+            column: pos / n,
+        });
     }
     if m == 0 || m > n {
         return Err(FitError::InvalidM { m, n });
     }
     let compact = compress_columns(signals);
     let svd = compact.svd(true, false);
-    let u = svd.u.as_ref().ok_or(FitError::Numerical("SVD of the colour signals did not converge"))?;
+    let u = svd.u.as_ref().ok_or(FitError::Numerical(
+        "SVD of the colour signals did not converge",
+    ))?;
     let sv: Vec<f64> = svd.singular_values.iter().copied().collect();
     let rank = signal_rank(&sv);
     if m > rank {
@@ -68,7 +73,10 @@ pub fn signal_rank(singular_values: &[f64]) -> usize {
     if !(top > 0.0) || !top.is_finite() {
         return 0;
     }
-    singular_values.iter().filter(|&&s| s > RANK_RTOL * top).count()
+    singular_values
+        .iter()
+        .filter(|&&s| s > RANK_RTOL * top)
+        .count()
 }
 
 #[cfg(test)]
@@ -90,7 +98,10 @@ mod tests {
         let a = random(4, 7, 2);
         let direct = (&a * &x).norm_squared();
         let compact = (&a * &l).norm_squared();
-        assert!((direct - compact).abs() <= 1e-12 * direct, "{direct} vs {compact}");
+        assert!(
+            (direct - compact).abs() <= 1e-12 * direct,
+            "{direct} vs {compact}"
+        );
         // Gram matrices agree
         let g1 = &x * x.transpose();
         let g2 = &l * l.transpose();
@@ -130,7 +141,10 @@ mod tests {
         assert!(matches!(pca_basis(&x, 0), Err(FitError::InvalidM { .. })));
         assert!(matches!(pca_basis(&x, 6), Err(FitError::InvalidM { .. })));
         x[(2, 3)] = f64::NAN;
-        assert!(matches!(pca_basis(&x, 2), Err(FitError::NonFiniteSignal { row: 2, column: 3 })));
+        assert!(matches!(
+            pca_basis(&x, 2),
+            Err(FitError::NonFiniteSignal { row: 2, column: 3 })
+        ));
         assert_eq!(signal_rank(&[]), 0);
         assert_eq!(signal_rank(&[0.0, 0.0]), 0);
     }

@@ -9,8 +9,8 @@
 //! the d^2 pairs `L_a (x) L_b`, and by the symmetry of the componentwise product over the
 //! d(d+1)/2 unordered pairs a <= b weighted 1 (a = b) or 2 (a < b).
 
-use crate::pca::compress_columns;
 use crate::FitError;
+use crate::pca::compress_columns;
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -47,7 +47,9 @@ pub fn sample_pairs(q: usize, count: usize, seed: u64) -> Vec<(usize, usize)> {
         return (0..q).flat_map(|j| (0..q).map(move |k| (j, k))).collect();
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    (0..count).map(|_| (rng.random_range(0..q), rng.random_range(0..q))).collect()
+    (0..count)
+        .map(|_| (rng.random_range(0..q), rng.random_range(0..q)))
+        .collect()
 }
 
 /// Scale factor of each light (columns of `lights`, n x p) under `weighting`. For
@@ -71,7 +73,9 @@ pub fn light_scales(
                     if y > 0.0 && y.is_finite() {
                         Ok(1.0 / y)
                     } else {
-                        Err(FitError::DarkLight { name: names[i].clone() })
+                        Err(FitError::DarkLight {
+                            name: names[i].clone(),
+                        })
                     }
                 })
                 .collect()
@@ -108,7 +112,10 @@ pub fn second_bounce_signals(
 /// `L` of the materials (`L L^T = S S^T`), with the left factor scaled by sqrt(2) for a < b so
 /// that every sum of squared (bi)linear residuals over them equals the sum over all q^2
 /// ordered pairs of real materials exactly.
-pub fn pair_factors(materials: &DMatrix<f64>, pairs: &SecondBouncePairs) -> (DMatrix<f64>, DMatrix<f64>) {
+pub fn pair_factors(
+    materials: &DMatrix<f64>,
+    pairs: &SecondBouncePairs,
+) -> (DMatrix<f64>, DMatrix<f64>) {
     let n = materials.nrows();
     match pairs {
         SecondBouncePairs::Sampled(list) => {
@@ -122,7 +129,15 @@ pub fn pair_factors(materials: &DMatrix<f64>, pairs: &SecondBouncePairs) -> (DMa
             let mut idx = Vec::with_capacity(d * (d + 1) / 2);
             for a in 0..d {
                 for b in a..d {
-                    idx.push((a, b, if a == b { 1.0 } else { std::f64::consts::SQRT_2 }));
+                    idx.push((
+                        a,
+                        b,
+                        if a == b {
+                            1.0
+                        } else {
+                            std::f64::consts::SQRT_2
+                        },
+                    ));
                 }
             }
             let left = DMatrix::from_fn(n, idx.len(), |r, t| idx[t].2 * l[(r, idx[t].0)]);
@@ -214,7 +229,9 @@ mod tests {
         let compact = pca_signals(&e, &s, Some(&pairs), 0.5);
         let mut x1 = one_bounce_signals(&e, &s);
         x1 /= x1.norm();
-        let SecondBouncePairs::Sampled(list) = &pairs else { unreachable!() };
+        let SecondBouncePairs::Sampled(list) = &pairs else {
+            unreachable!()
+        };
         let mut x2 = second_bounce_signals(&e, &s, list);
         x2 *= 0.5f64.sqrt() / x2.norm();
         let g = &x1 * x1.transpose() + &x2 * x2.transpose();

@@ -6,7 +6,7 @@ use crate::display_space::DisplaySpace;
 use crate::error::BundleError;
 use nalgebra::{DMatrix, Matrix3};
 use sharp_basis::{FitReport, SharpBasis};
-use sharp_colour::{cat_matrix, xy_to_xyz, Cat, Observer, RgbSpace, Xyz};
+use sharp_colour::{Cat, Observer, RgbSpace, Xyz, cat_matrix, xy_to_xyz};
 use sharp_spectra::SpectrumSet;
 
 /// Which white the RGB display matrices take as the adapted white of the XYZ they convert.
@@ -68,7 +68,10 @@ fn to_dmatrix(m: &Matrix3<f64>) -> DMatrix<f64> {
 fn table(set: &SpectrumSet, basis: &SharpBasis) -> Vec<NamedCoefficients> {
     set.spectra
         .iter()
-        .map(|s| NamedCoefficients { name: s.name.clone(), coeffs: basis.project(&s.values).iter().copied().collect() })
+        .map(|s| NamedCoefficients {
+            name: s.name.clone(),
+            coeffs: basis.project(&s.values).iter().copied().collect(),
+        })
         .collect()
 }
 
@@ -93,9 +96,15 @@ impl Bundle {
     ) -> Result<Bundle, BundleError> {
         let grid = basis.grid;
         let n = grid.len();
-        for (what, g) in [("lights", lights.grid), ("materials", materials.grid), ("observer", observer.grid)] {
+        for (what, g) in [
+            ("lights", lights.grid),
+            ("materials", materials.grid),
+            ("observer", observer.grid),
+        ] {
             if g != grid {
-                return Err(BundleError::Build(format!("{what} are on grid {g}, the basis on {grid}")));
+                return Err(BundleError::Build(format!(
+                    "{what} are on grid {g}, the basis on {grid}"
+                )));
             }
         }
         for s in lights.spectra.iter().chain(&materials.spectra) {
@@ -114,29 +123,40 @@ impl Bundle {
         });
         let y_sum: f64 = observer.y_bar.iter().sum();
         if !(y_sum > 0.0 && y_sum.is_finite()) {
-            return Err(BundleError::Build(format!("observer {}: sum of y_bar is {y_sum}", observer.name)));
+            return Err(BundleError::Build(format!(
+                "observer {}: sum of y_bar is {y_sum}",
+                observer.name
+            )));
         }
         let k = 1.0 / y_sum;
         let m_xyz: DMatrix<f64> = cmfs.transpose() * &basis.basis * k;
 
         let d65 = xy_to_xyz([0.3127, 0.3290], 1.0);
         let (reference, source_white) = match opts.white {
-            AdaptationWhite::D65 | AdaptationWhite::None => {
-                (if opts.white == AdaptationWhite::D65 { "d65".to_string() } else { "none".to_string() }, d65)
-            }
+            AdaptationWhite::D65 | AdaptationWhite::None => (
+                if opts.white == AdaptationWhite::D65 {
+                    "d65".to_string()
+                } else {
+                    "none".to_string()
+                },
+                d65,
+            ),
             AdaptationWhite::FirstLight => {
-                let first = lights
-                    .spectra
-                    .first()
-                    .ok_or_else(|| BundleError::Build("white 'first light' needs at least one light".into()))?;
-                let xyz = cmfs.transpose() * nalgebra::DVector::from_column_slice(&first.values) * k;
+                let first = lights.spectra.first().ok_or_else(|| {
+                    BundleError::Build("white 'first light' needs at least one light".into())
+                })?;
+                let xyz =
+                    cmfs.transpose() * nalgebra::DVector::from_column_slice(&first.values) * k;
                 if !(xyz[1] > 0.0 && xyz.iter().all(|v| v.is_finite())) {
                     return Err(BundleError::Build(format!(
                         "light '{}' has luminance {} and cannot be the white",
                         first.name, xyz[1]
                     )));
                 }
-                (format!("first-light:{}", first.name), Xyz::new(xyz[0] / xyz[1], 1.0, xyz[2] / xyz[1]))
+                (
+                    format!("first-light:{}", first.name),
+                    Xyz::new(xyz[0] / xyz[1], 1.0, xyz[2] / xyz[1]),
+                )
             }
         };
         let adapting = opts.white != AdaptationWhite::None;
@@ -158,7 +178,9 @@ impl Bundle {
         let mut pairs = Vec::with_capacity(opts.two_bounce_pairs.len());
         for &(j, kk) in &opts.two_bounce_pairs {
             if j >= q || kk >= q {
-                return Err(BundleError::Build(format!("two-bounce pair ({j}, {kk}) refers past the {q} materials")));
+                return Err(BundleError::Build(format!(
+                    "two-bounce pair ({j}, {kk}) refers past the {q} materials"
+                )));
             }
             pairs.push((j as u32, kk as u32));
         }
@@ -174,7 +196,11 @@ impl Bundle {
             white: WhiteAdaptation {
                 reference,
                 white_xyz: source_white.to_array(),
-                cat: if adapting { cat_name(opts.cat).to_string() } else { "none".to_string() },
+                cat: if adapting {
+                    cat_name(opts.cat).to_string()
+                } else {
+                    "none".to_string()
+                },
                 xyz_scale: k,
             },
             basis: basis.clone(),

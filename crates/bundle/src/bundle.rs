@@ -85,7 +85,11 @@ pub struct Bundle {
 /// Componentwise product of two coefficient vectors: the coefficients of the product of the
 /// two spectra they represent (the whole point of a sharp basis). Panics if lengths differ.
 pub fn mul(a: &[f64], b: &[f64]) -> Vec<f64> {
-    assert_eq!(a.len(), b.len(), "sharp_bundle::mul: coefficient vectors of different lengths");
+    assert_eq!(
+        a.len(),
+        b.len(),
+        "sharp_bundle::mul: coefficient vectors of different lengths"
+    );
     a.iter().zip(b).map(|(x, y)| x * y).collect()
 }
 
@@ -93,7 +97,11 @@ impl Bundle {
     /// Validates `parts` and makes a bundle of the current format version.
     pub fn new(parts: BundleParts) -> Result<Bundle, BundleError> {
         validate(&parts).map_err(|e| BundleError::Build(e.to_string()))?;
-        let mut bundle = Bundle { format_version: (FORMAT_MAJOR, FORMAT_MINOR), parts, checksum: 0 };
+        let mut bundle = Bundle {
+            format_version: (FORMAT_MAJOR, FORMAT_MINOR),
+            parts,
+            checksum: 0,
+        };
         let bytes = crate::encode::encode(&bundle);
         bundle.checksum = crate::checksum::stored_crc(&bytes);
         Ok(bundle)
@@ -193,18 +201,28 @@ impl Bundle {
         let n = self.grid().len();
         self.check_len("spectrum samples on the bundle grid", n, spectrum.len())?;
         let p = &self.parts.basis.pinv;
-        Ok((0..self.m()).map(|i| (0..n).map(|k| p[(i, k)] * spectrum[k]).sum()).collect())
+        Ok((0..self.m())
+            .map(|i| (0..n).map(|k| p[(i, k)] * spectrum[k]).sum())
+            .collect())
     }
 
     /// The coefficients of the fitted light `name`, or `None` if the light was not in the fit
     /// (a tool must then warn: the bundle's accuracy claims do not cover it).
     pub fn in_fit_light(&self, name: &str) -> Option<&[f64]> {
-        self.parts.lights.iter().find(|l| l.name == name).map(|l| l.coeffs.as_slice())
+        self.parts
+            .lights
+            .iter()
+            .find(|l| l.name == name)
+            .map(|l| l.coeffs.as_slice())
     }
 
     /// The coefficients of the fitted material `name`, or `None` if it was not in the fit.
     pub fn in_fit_material(&self, name: &str) -> Option<&[f64]> {
-        self.parts.materials.iter().find(|l| l.name == name).map(|l| l.coeffs.as_slice())
+        self.parts
+            .materials
+            .iter()
+            .find(|l| l.name == name)
+            .map(|l| l.coeffs.as_slice())
     }
 
     /// Coefficient table of the fitted lights, in fit order.
@@ -236,13 +254,20 @@ impl Bundle {
         if expected == got {
             Ok(())
         } else {
-            Err(BundleError::Length { what: what.to_string(), expected, got })
+            Err(BundleError::Length {
+                what: what.to_string(),
+                expected,
+                got,
+            })
         }
     }
 }
 
 fn inconsistent(section: &str, problem: impl Into<String>) -> DecodeError {
-    DecodeError::Inconsistent { section: section.to_string(), problem: problem.into() }
+    DecodeError::Inconsistent {
+        section: section.to_string(),
+        problem: problem.into(),
+    }
 }
 
 fn check_finite<'a>(
@@ -262,11 +287,21 @@ fn check_finite<'a>(
     Ok(())
 }
 
-fn check_shape(section: &str, what: &str, m: &DMatrix<f64>, rows: usize, cols: usize) -> Result<(), DecodeError> {
+fn check_shape(
+    section: &str,
+    what: &str,
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), DecodeError> {
     if m.nrows() != rows || m.ncols() != cols {
         return Err(inconsistent(
             section,
-            format!("{what} is {} x {}, expected {rows} x {cols}", m.nrows(), m.ncols()),
+            format!(
+                "{what} is {} x {}, expected {rows} x {cols}",
+                m.nrows(),
+                m.ncols()
+            ),
         ));
     }
     check_finite(section, what, m.iter())
@@ -276,15 +311,25 @@ fn check_table(section: &str, table: &[NamedCoefficients], m: usize) -> Result<(
     let mut seen = HashSet::new();
     for (i, e) in table.iter().enumerate() {
         if e.name.is_empty() {
-            return Err(inconsistent(section, format!("entry {i} has an empty name")));
+            return Err(inconsistent(
+                section,
+                format!("entry {i} has an empty name"),
+            ));
         }
         if !seen.insert(e.name.as_str()) {
-            return Err(inconsistent(section, format!("name '{}' appears twice", e.name)));
+            return Err(inconsistent(
+                section,
+                format!("name '{}' appears twice", e.name),
+            ));
         }
         if e.coeffs.len() != m {
             return Err(inconsistent(
                 section,
-                format!("'{}' has {} coefficients, expected m = {m}", e.name, e.coeffs.len()),
+                format!(
+                    "'{}' has {} coefficients, expected m = {m}",
+                    e.name,
+                    e.coeffs.len()
+                ),
             ));
         }
         check_finite(section, &format!("coefficients of '{}'", e.name), &e.coeffs)?;
@@ -294,7 +339,10 @@ fn check_table(section: &str, table: &[NamedCoefficients], m: usize) -> Result<(
 
 /// Largest absolute entry of `a - b`.
 fn max_abs_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
-    a.iter().zip(b.iter()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b.iter())
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// Checks every invariant a bundle promises; shared by the builder and the reader so that a
@@ -304,7 +352,10 @@ pub(crate) fn validate(p: &BundleParts) -> Result<(), DecodeError> {
     let n = b.grid.len();
     let m = b.q.ncols();
     if m == 0 || m > n {
-        return Err(inconsistent("BASE", format!("m = {m} must be between 1 and n = {n}")));
+        return Err(inconsistent(
+            "BASE",
+            format!("m = {m} must be between 1 and n = {n}"),
+        ));
     }
     if p.observer.is_empty() {
         return Err(inconsistent("INFO", "observer name is empty"));
@@ -320,7 +371,10 @@ pub(crate) fn validate(p: &BundleParts) -> Result<(), DecodeError> {
     let scale = 1.0 + qt.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let d = max_abs_diff(&qt, &b.basis);
     if d > 1e-8 * scale {
-        return Err(inconsistent("BASE", format!("sharp basis differs from Q T by {d:.3e}")));
+        return Err(inconsistent(
+            "BASE",
+            format!("sharp basis differs from Q T by {d:.3e}"),
+        ));
     }
     let eye = DMatrix::<f64>::identity(m, m);
     let d = max_abs_diff(&(&b.pinv * &b.basis), &eye);
@@ -341,7 +395,11 @@ pub(crate) fn validate(p: &BundleParts) -> Result<(), DecodeError> {
     check_table("LGHT", &p.lights, m)?;
     check_table("MATL", &p.materials, m)?;
     let q = p.materials.len();
-    if let Some(&(j, k)) = p.two_bounce_pairs.iter().find(|(j, k)| *j as usize >= q || *k as usize >= q) {
+    if let Some(&(j, k)) = p
+        .two_bounce_pairs
+        .iter()
+        .find(|(j, k)| *j as usize >= q || *k as usize >= q)
+    {
         return Err(inconsistent(
             "PAIR",
             format!("pair ({j}, {k}) refers past the {q} materials"),
@@ -377,14 +435,23 @@ pub(crate) fn validate(p: &BundleParts) -> Result<(), DecodeError> {
 fn validate_report(r: &FitReport, p: &BundleParts, m: usize) -> Result<(), DecodeError> {
     let s = "REPT";
     if r.m != m {
-        return Err(inconsistent(s, format!("report says m = {} but the basis has m = {m}", r.m)));
+        return Err(inconsistent(
+            s,
+            format!("report says m = {} but the basis has m = {m}", r.m),
+        ));
     }
     let names = |t: &[NamedCoefficients]| t.iter().map(|e| e.name.clone()).collect::<Vec<_>>();
     if r.lights != names(&p.lights) {
-        return Err(inconsistent(s, "report's light names differ from the light table"));
+        return Err(inconsistent(
+            s,
+            "report's light names differ from the light table",
+        ));
     }
     if r.materials != names(&p.materials) {
-        return Err(inconsistent(s, "report's material names differ from the material table"));
+        return Err(inconsistent(
+            s,
+            "report's material names differ from the material table",
+        ));
     }
     let mut nums: Vec<(String, f64)> = vec![
         ("cond_t".into(), r.cond_t),
@@ -396,7 +463,10 @@ fn validate_report(r: &FitReport, p: &BundleParts, m: usize) -> Result<(), Decod
     }
     for le in &r.per_light {
         let mut push = |label: String, e: &sharp_basis::BounceErrors| {
-            for (b, st) in [("one_bounce", Some(&e.one_bounce)), ("two_bounce", e.two_bounce.as_ref())] {
+            for (b, st) in [
+                ("one_bounce", Some(&e.one_bounce)),
+                ("two_bounce", e.two_bounce.as_ref()),
+            ] {
                 if let Some(st) = st {
                     for (f, v) in [("median", st.median), ("p99", st.p99), ("max", st.max)] {
                         nums.push((format!("{}/{label}/{b}/{f}", le.light), v));
@@ -417,7 +487,11 @@ fn validate_report(r: &FitReport, p: &BundleParts, m: usize) -> Result<(), Decod
     }
     for (what, v) in nums {
         if !v.is_finite() {
-            return Err(DecodeError::NonFinite { section: s.into(), what, value: v });
+            return Err(DecodeError::NonFinite {
+                section: s.into(),
+                what,
+                value: v,
+            });
         }
     }
     Ok(())

@@ -2,7 +2,9 @@
 //! truncated, corrupted or hostile file gives an error naming the problem, never a panic or a
 //! huge allocation.
 
-use crate::bundle::{validate, Bundle, BundleParts, FitSpectra, NamedCoefficients, WhiteAdaptation};
+use crate::bundle::{
+    Bundle, BundleParts, FitSpectra, NamedCoefficients, WhiteAdaptation, validate,
+};
 use crate::display_space::DisplaySpace;
 use crate::error::DecodeError;
 use crate::layout::*;
@@ -12,7 +14,10 @@ use sharp_spectra::Grid;
 use std::collections::BTreeMap;
 
 fn inconsistent(section: &str, problem: impl Into<String>) -> DecodeError {
-    DecodeError::Inconsistent { section: section.to_string(), problem: problem.into() }
+    DecodeError::Inconsistent {
+        section: section.to_string(),
+        problem: problem.into(),
+    }
 }
 
 fn u16_at(b: &[u8], at: usize) -> u16 {
@@ -34,7 +39,11 @@ struct Reader<'a> {
 
 impl<'a> Reader<'a> {
     fn new(tag: &Tag, data: &'a [u8]) -> Self {
-        Reader { section: tag_str(tag), data, pos: 0 }
+        Reader {
+            section: tag_str(tag),
+            data,
+            pos: 0,
+        }
     }
 
     fn err(&self, problem: impl Into<String>) -> DecodeError {
@@ -56,7 +65,9 @@ impl<'a> Reader<'a> {
     }
 
     fn u32(&mut self, what: &str) -> Result<u32, DecodeError> {
-        Ok(u32::from_le_bytes(self.take(4, what)?.try_into().expect("4 bytes")))
+        Ok(u32::from_le_bytes(
+            self.take(4, what)?.try_into().expect("4 bytes"),
+        ))
     }
 
     fn count(&mut self, what: &str) -> Result<usize, DecodeError> {
@@ -77,18 +88,28 @@ impl<'a> Reader<'a> {
 
     fn f64s(&mut self, count: usize, what: &str) -> Result<Vec<f64>, DecodeError> {
         self.ensure(count, 8, what)?;
-        (0..count).map(|i| self.f64(&format!("{what}[{i}]"))).collect()
+        (0..count)
+            .map(|i| self.f64(&format!("{what}[{i}]")))
+            .collect()
     }
 
     fn str(&mut self, what: &str) -> Result<String, DecodeError> {
         let len = self.count(&format!("length of {what}"))?;
         let bytes = self.take(len, what)?;
-        String::from_utf8(bytes.to_vec()).map_err(|_| self.err(format!("{what} is not valid UTF-8")))
+        String::from_utf8(bytes.to_vec())
+            .map_err(|_| self.err(format!("{what} is not valid UTF-8")))
     }
 
     /// Row-major `rows x cols` matrix.
-    fn matrix(&mut self, rows: usize, cols: usize, what: &str) -> Result<DMatrix<f64>, DecodeError> {
-        let count = rows.checked_mul(cols).ok_or_else(|| self.err(format!("{what} too large")))?;
+    fn matrix(
+        &mut self,
+        rows: usize,
+        cols: usize,
+        what: &str,
+    ) -> Result<DMatrix<f64>, DecodeError> {
+        let count = rows
+            .checked_mul(cols)
+            .ok_or_else(|| self.err(format!("{what} too large")))?;
         let v = self.f64s(count, what)?;
         Ok(DMatrix::from_row_slice(rows, cols, &v))
     }
@@ -126,7 +147,12 @@ fn expect_eq(r: &Reader, what: &str, got: usize, expected: usize) -> Result<(), 
     Ok(())
 }
 
-fn read_table(tag: &Tag, data: &[u8], m: usize, newer: bool) -> Result<Vec<NamedCoefficients>, DecodeError> {
+fn read_table(
+    tag: &Tag,
+    data: &[u8],
+    m: usize,
+    newer: bool,
+) -> Result<Vec<NamedCoefficients>, DecodeError> {
     let mut r = Reader::new(tag, data);
     let count = r.count("entry count")?;
     let mm = r.count("m")?;
@@ -153,7 +179,11 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
     let head = &bytes[..len.min(MAGIC.len())];
     if head != &MAGIC[..head.len()] {
         return Err(DecodeError::BadMagic {
-            found: head.iter().map(|b| format!("{b:02x}")).collect::<Vec<_>>().join(" "),
+            found: head
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect::<Vec<_>>()
+                .join(" "),
         });
     }
     if len < 12 {
@@ -161,10 +191,17 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
     }
     let (major, minor) = (u16_at(bytes, 8), u16_at(bytes, 10));
     if major != FORMAT_MAJOR {
-        return Err(DecodeError::UnsupportedVersion { major, minor, supported: FORMAT_MAJOR });
+        return Err(DecodeError::UnsupportedVersion {
+            major,
+            minor,
+            supported: FORMAT_MAJOR,
+        });
     }
     if len < HEADER_LEN + CHECKSUM_LEN {
-        return Err(truncated("the header and checksum", HEADER_LEN + CHECKSUM_LEN));
+        return Err(truncated(
+            "the header and checksum",
+            HEADER_LEN + CHECKSUM_LEN,
+        ));
     }
     let declared = u64_at(bytes, 16);
     if declared > len as u64 {
@@ -190,7 +227,10 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
     // Section table.
     let count = u32_at(bytes, 12);
     if count > MAX_SECTIONS {
-        return Err(inconsistent("table", format!("{count} sections (at most {MAX_SECTIONS})")));
+        return Err(inconsistent(
+            "table",
+            format!("{count} sections (at most {MAX_SECTIONS})"),
+        ));
     }
     let table_end = HEADER_LEN + TABLE_ENTRY_LEN * count as usize;
     if table_end > body {
@@ -213,8 +253,14 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
                 ),
             ));
         };
-        if found.insert(tag, &bytes[off as usize..end as usize]).is_some() {
-            return Err(inconsistent("table", format!("section {} appears twice", tag_str(&tag))));
+        if found
+            .insert(tag, &bytes[off as usize..end as usize])
+            .is_some()
+        {
+            return Err(inconsistent(
+                "table",
+                format!("section {} appears twice", tag_str(&tag)),
+            ));
         }
         spans.push((off, end, tag));
     }
@@ -223,13 +269,20 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
         if w[1].0 < w[0].1 {
             return Err(inconsistent(
                 "table",
-                format!("sections {} and {} overlap", tag_str(&w[0].2), tag_str(&w[1].2)),
+                format!(
+                    "sections {} and {} overlap",
+                    tag_str(&w[0].2),
+                    tag_str(&w[1].2)
+                ),
             ));
         }
     }
     for tag in REQUIRED_TAGS {
         if !found.contains_key(&tag) {
-            return Err(inconsistent("table", format!("required section {} is missing", tag_str(&tag))));
+            return Err(inconsistent(
+                "table",
+                format!("required section {} is missing", tag_str(&tag)),
+            ));
         }
     }
     let newer = minor > FORMAT_MINOR;
@@ -244,7 +297,12 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
     let cat = r.str("adaptation transform")?;
     let xyz_scale = r.f64("XYZ scale")?;
     r.finish(newer)?;
-    let white = WhiteAdaptation { reference, white_xyz, cat, xyz_scale };
+    let white = WhiteAdaptation {
+        reference,
+        white_xyz,
+        cat,
+        xyz_scale,
+    };
 
     // GRID
     let mut r = Reader::new(&TAG_GRID, sec(TAG_GRID));
@@ -274,7 +332,13 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
     let basis = r.matrix(n, m, "sharp basis")?;
     let pinv = r.matrix(m, n, "pseudoinverse")?;
     r.finish(newer)?;
-    let basis = SharpBasis { grid, q, t, basis, pinv };
+    let basis = SharpBasis {
+        grid,
+        q,
+        t,
+        basis,
+        pinv,
+    };
 
     // DISP
     let mut r = Reader::new(&TAG_DISP, sec(TAG_DISP));
@@ -298,7 +362,11 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
     r.finish(newer)?;
     let mut mats = Vec::with_capacity(4);
     for s in DisplaySpace::ALL {
-        mats.push(display[s.index()].take().ok_or_else(|| r.err(format!("matrix '{}' is missing", s.name())))?);
+        mats.push(
+            display[s.index()]
+                .take()
+                .ok_or_else(|| r.err(format!("matrix '{}' is missing", s.name())))?,
+        );
     }
     let display: [DMatrix<f64>; 4] = mats.try_into().expect("four matrices");
 
@@ -328,8 +396,12 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
         let nl = r.count("light count")?;
         let nm = r.count("material count")?;
         r.ensure(nl.saturating_add(nm), 8 * n, "spectra")?;
-        let lights = (0..nl).map(|i| r.f64s(n, &format!("light spectrum {i}"))).collect::<Result<_, _>>()?;
-        let materials = (0..nm).map(|i| r.f64s(n, &format!("material spectrum {i}"))).collect::<Result<_, _>>()?;
+        let lights = (0..nl)
+            .map(|i| r.f64s(n, &format!("light spectrum {i}")))
+            .collect::<Result<_, _>>()?;
+        let materials = (0..nm)
+            .map(|i| r.f64s(n, &format!("material spectrum {i}")))
+            .collect::<Result<_, _>>()?;
         r.finish(newer)?;
         spectra = Some(FitSpectra { lights, materials });
     }
@@ -348,6 +420,9 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
         report,
     };
     validate(&parts)?;
-    Ok(Bundle { format_version: (major, minor), parts, checksum: stored })
+    Ok(Bundle {
+        format_version: (major, minor),
+        parts,
+        checksum: stored,
+    })
 }
-

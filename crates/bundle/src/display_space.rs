@@ -17,8 +17,12 @@ pub enum DisplaySpace {
 
 impl DisplaySpace {
     /// Every space, in the order the `DISP` section stores them.
-    pub const ALL: [DisplaySpace; 4] =
-        [DisplaySpace::SrgbLinear, DisplaySpace::Rec2020, DisplaySpace::Acescg, DisplaySpace::Xyz];
+    pub const ALL: [DisplaySpace; 4] = [
+        DisplaySpace::SrgbLinear,
+        DisplaySpace::Rec2020,
+        DisplaySpace::Acescg,
+        DisplaySpace::Xyz,
+    ];
 
     /// The name used in the file, the JSON and on the command line.
     pub fn name(self) -> &'static str {

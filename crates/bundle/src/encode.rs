@@ -155,7 +155,9 @@ pub(crate) fn assemble(major: u16, minor: u16, sections: &[(Tag, Vec<u8>)]) -> V
     }
     let total = pos + CHECKSUM_LEN;
 
-    let mut w = Writer { buf: Vec::with_capacity(total) };
+    let mut w = Writer {
+        buf: Vec::with_capacity(total),
+    };
     w.buf.extend_from_slice(&MAGIC);
     w.u16(major);
     w.u16(minor);

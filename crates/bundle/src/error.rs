@@ -7,13 +7,17 @@ use std::path::PathBuf;
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum DecodeError {
     /// The file does not start with the `.sharp` magic bytes.
-    #[error("not a .sharp bundle (the first 8 bytes are {found}, expected 89 53 48 41 52 50 0d 0a)")]
+    #[error(
+        "not a .sharp bundle (the first 8 bytes are {found}, expected 89 53 48 41 52 50 0d 0a)"
+    )]
     BadMagic {
         /// The first bytes found, in hex.
         found: String,
     },
     /// The format major version is not one this reader understands.
-    #[error("format version {major}.{minor} is not supported (this reader reads {supported}.x); re-fit the bundle or update sharp")]
+    #[error(
+        "format version {major}.{minor} is not supported (this reader reads {supported}.x); re-fit the bundle or update sharp"
+    )]
     UnsupportedVersion {
         /// Major version in the file.
         major: u16,
@@ -33,7 +37,9 @@ pub enum DecodeError {
         len: u64,
     },
     /// The CRC-32 stored in the last four bytes does not match the content.
-    #[error("checksum mismatch: stored CRC-32 {stored:08x}, computed {computed:08x} (the file is corrupted)")]
+    #[error(
+        "checksum mismatch: stored CRC-32 {stored:08x}, computed {computed:08x} (the file is corrupted)"
+    )]
     ChecksumMismatch {
         /// CRC-32 in the file.
         stored: u32,

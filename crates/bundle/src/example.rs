@@ -21,23 +21,46 @@ pub fn example_bundle() -> Bundle {
     let t = DMatrix::from_row_slice(3, 3, &[1.0, 0.2, 0.1, 0.1, 1.0, 0.2, 0.2, 0.1, 1.0]);
     let basis = &q * &t;
     let pinv = t.clone().try_inverse().expect("T is invertible") * q.transpose();
-    let sharp = SharpBasis { grid, q, t, basis, pinv };
+    let sharp = SharpBasis {
+        grid,
+        q,
+        t,
+        basis,
+        pinv,
+    };
 
     let set = |kind, items: Vec<(&str, Vec<f64>)>| SpectrumSet {
         grid,
         kind,
-        spectra: items.into_iter().map(|(name, v)| SampledSpectrum::new(name, grid, v)).collect(),
+        spectra: items
+            .into_iter()
+            .map(|(name, v)| SampledSpectrum::new(name, grid, v))
+            .collect(),
     };
     let lights = set(
         SpectrumKind::Illuminant,
-        vec![("E", vec![1.0; n]), ("ramp", (0..n).map(|i| 0.5 + 0.1 * i as f64).collect())],
+        vec![
+            ("E", vec![1.0; n]),
+            ("ramp", (0..n).map(|i| 0.5 + 0.1 * i as f64).collect()),
+        ],
     );
     let materials = set(
         SpectrumKind::Reflectance,
-        vec![("grey", vec![0.5; n]), ("red", (0..n).map(|i| 0.05 + 0.12 * i as f64).collect())],
+        vec![
+            ("grey", vec![0.5; n]),
+            ("red", (0..n).map(|i| 0.05 + 0.12 * i as f64).collect()),
+        ],
     );
-    let stats = ErrorStats { median: 0.1, p99: 0.2, max: 0.3, count: 2 };
-    let errors = BounceErrors { one_bounce: stats, two_bounce: Some(stats) };
+    let stats = ErrorStats {
+        median: 0.1,
+        p99: 0.2,
+        max: 0.3,
+        count: 2,
+    };
+    let errors = BounceErrors {
+        one_bounce: stats,
+        two_bounce: Some(stats),
+    };
     let report = FitReport {
         solver: "example".into(),
         m: 3,
@@ -48,7 +71,11 @@ pub fn example_bundle() -> Bundle {
         observer: "cie1931-2".into(),
         per_light: ["E", "ramp"]
             .iter()
-            .map(|l| LightErrors { light: l.to_string(), sharp: errors.clone(), baselines: BTreeMap::new() })
+            .map(|l| LightErrors {
+                light: l.to_string(),
+                sharp: errors.clone(),
+                baselines: BTreeMap::new(),
+            })
             .collect(),
         lights: vec!["E".into(), "ramp".into()],
         materials: vec!["grey".into(), "red".into()],
@@ -59,6 +86,11 @@ pub fn example_bundle() -> Bundle {
         notes: vec!["synthetic example bundle: the errors are placeholders, not measured".into()],
     };
     let observer = Observer::cie1931_2(&grid);
-    let opts = BundleOptions { tool_version: "sharp example".into(), two_bounce_pairs: vec![(0, 1), (1, 1)], ..Default::default() };
-    Bundle::from_fit(&sharp, &lights, &materials, &observer, report, &opts).expect("the example is valid")
+    let opts = BundleOptions {
+        tool_version: "sharp example".into(),
+        two_bounce_pairs: vec![(0, 1), (1, 1)],
+        ..Default::default()
+    };
+    Bundle::from_fit(&sharp, &lights, &materials, &observer, report, &opts)
+        .expect("the example is valid")
 }

@@ -18,12 +18,18 @@ impl Bundle {
 
     /// Parses and validates a bundle; errors name `file`.
     pub fn from_bytes_named(bytes: &[u8], file: &str) -> Result<Bundle, BundleError> {
-        crate::decode::decode(bytes).map_err(|error| BundleError::Decode { file: file.to_string(), error })
+        crate::decode::decode(bytes).map_err(|error| BundleError::Decode {
+            file: file.to_string(),
+            error,
+        })
     }
 
     /// Reads and validates the bundle at `path`.
     pub fn read(path: &Path) -> Result<Bundle, BundleError> {
-        let bytes = std::fs::read(path).map_err(|error| BundleError::Io { path: path.to_path_buf(), error })?;
+        let bytes = std::fs::read(path).map_err(|error| BundleError::Io {
+            path: path.to_path_buf(),
+            error,
+        })?;
         Bundle::from_bytes_named(&bytes, &path.display().to_string())
     }
 
@@ -49,7 +55,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BundleError> {
         path: path.to_path_buf(),
         error: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"),
     })?;
-    let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
         f.write_all(bytes).map_err(io(&tmp))?;

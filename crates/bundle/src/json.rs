@@ -4,14 +4,22 @@
 use crate::bundle::{Bundle, NamedCoefficients};
 use crate::display_space::DisplaySpace;
 use nalgebra::DMatrix;
-use serde_json::{json, Map, Value};
+use serde_json::{Map, Value, json};
 
 fn rows(m: &DMatrix<f64>) -> Value {
-    Value::Array((0..m.nrows()).map(|r| json!((0..m.ncols()).map(|c| m[(r, c)]).collect::<Vec<_>>())).collect())
+    Value::Array(
+        (0..m.nrows())
+            .map(|r| json!((0..m.ncols()).map(|c| m[(r, c)]).collect::<Vec<_>>()))
+            .collect(),
+    )
 }
 
 fn by_name(t: &[NamedCoefficients]) -> Value {
-    Value::Object(t.iter().map(|e| (e.name.clone(), json!(e.coeffs))).collect::<Map<_, _>>())
+    Value::Object(
+        t.iter()
+            .map(|e| (e.name.clone(), json!(e.coeffs)))
+            .collect::<Map<_, _>>(),
+    )
 }
 
 impl Bundle {
@@ -61,7 +69,12 @@ impl Bundle {
         });
         if let (Some(s), Value::Object(o)) = (&p.spectra, &mut out) {
             let named = |t: &[NamedCoefficients], v: &[Vec<f64>]| {
-                Value::Object(t.iter().zip(v).map(|(e, r)| (e.name.clone(), json!(r))).collect::<Map<_, _>>())
+                Value::Object(
+                    t.iter()
+                        .zip(v)
+                        .map(|(e, r)| (e.name.clone(), json!(r)))
+                        .collect::<Map<_, _>>(),
+                )
             };
             o.insert(
                 "spectra".into(),

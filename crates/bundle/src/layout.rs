@@ -48,12 +48,19 @@ pub const TAG_PAIR: Tag = *b"PAIR";
 pub const TAG_SPEC: Tag = *b"SPEC";
 
 /// Sections every v1 bundle has, in the order the writer emits them.
-pub const REQUIRED_TAGS: [Tag; 8] =
-    [TAG_INFO, TAG_GRID, TAG_CMFS, TAG_BASE, TAG_DISP, TAG_LGHT, TAG_MATL, TAG_REPT];
+pub const REQUIRED_TAGS: [Tag; 8] = [
+    TAG_INFO, TAG_GRID, TAG_CMFS, TAG_BASE, TAG_DISP, TAG_LGHT, TAG_MATL, TAG_REPT,
+];
 
 /// Printable form of a tag for error messages.
 pub fn tag_str(tag: &Tag) -> String {
     tag.iter()
-        .map(|&b| if b.is_ascii_graphic() { (b as char).to_string() } else { format!("\\x{b:02x}") })
+        .map(|&b| {
+            if b.is_ascii_graphic() {
+                (b as char).to_string()
+            } else {
+                format!("\\x{b:02x}")
+            }
+        })
         .collect()
 }

@@ -43,8 +43,8 @@ mod io;
 mod json;
 pub mod layout;
 
-pub use build::{cat_name, AdaptationWhite, BundleOptions};
-pub use bundle::{mul, Bundle, BundleParts, FitSpectra, NamedCoefficients, WhiteAdaptation};
+pub use build::{AdaptationWhite, BundleOptions, cat_name};
+pub use bundle::{Bundle, BundleParts, FitSpectra, NamedCoefficients, WhiteAdaptation, mul};
 pub use checksum::crc32;
 pub use display_space::DisplaySpace;
 pub use error::{BundleError, DecodeError};

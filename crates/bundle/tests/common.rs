@@ -74,5 +74,9 @@ pub fn refresh_crc(b: &mut [u8]) {
 
 /// The payload of section `tag`.
 pub fn section<'a>(s: &'a mut [Section], tag: &[u8; 4]) -> &'a mut Vec<u8> {
-    &mut s.iter_mut().find(|(t, _)| t == tag).expect("section present").1
+    &mut s
+        .iter_mut()
+        .find(|(t, _)| t == tag)
+        .expect("section present")
+        .1
 }

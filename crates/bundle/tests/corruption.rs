@@ -4,7 +4,7 @@ mod common;
 
 use common::*;
 use proptest::prelude::*;
-use sharp_bundle::{example_bundle, Bundle, DecodeError};
+use sharp_bundle::{Bundle, DecodeError, example_bundle};
 
 fn decode_err(bytes: &[u8]) -> DecodeError {
     match Bundle::from_bytes(bytes) {
@@ -83,8 +83,19 @@ fn unknown_major_version_is_refused_even_with_a_valid_checksum() {
     let (_, minor, s) = split(&example_bundle().to_bytes());
     let bytes = join(2, minor, &s);
     let e = decode_err(&bytes);
-    assert_eq!(e, DecodeError::UnsupportedVersion { major: 2, minor: 0, supported: 1 });
-    assert!(e.to_string().contains("format version 2.0 is not supported"), "{e}");
+    assert_eq!(
+        e,
+        DecodeError::UnsupportedVersion {
+            major: 2,
+            minor: 0,
+            supported: 1
+        }
+    );
+    assert!(
+        e.to_string()
+            .contains("format version 2.0 is not supported"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -127,7 +138,10 @@ fn non_finite_numbers_are_rejected_with_a_valid_checksum() {
     // BASE: u32 n, u32 m, then Q row-major: byte 8 is Q[0][0].
     for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let e = with_f64(b"BASE", 8, v);
-        assert!(matches!(&e, DecodeError::NonFinite { section, .. } if section == "BASE"), "{e}");
+        assert!(
+            matches!(&e, DecodeError::NonFinite { section, .. } if section == "BASE"),
+            "{e}"
+        );
     }
     // LGHT: count, m, then name "E" (u32 1 + 'E') and its coefficients.
     let e = with_f64(b"LGHT", 8 + 4 + 1, f64::NAN);
@@ -142,14 +156,26 @@ fn inconsistent_contents_are_rejected_with_a_valid_checksum() {
         let mut s = s0.clone();
         edit(&mut s);
         let e = decode_err(&join(ma, mi, &s));
-        assert!(e.to_string().contains(expect), "expected '{expect}', got: {e}");
+        assert!(
+            e.to_string().contains(expect),
+            "expected '{expect}', got: {e}"
+        );
     };
     // m of the light table disagrees with the basis.
-    check(&|s| section(s, b"LGHT")[4..8].copy_from_slice(&2u32.to_le_bytes()), "LGHT: m is 2, expected 3");
+    check(
+        &|s| section(s, b"LGHT")[4..8].copy_from_slice(&2u32.to_le_bytes()),
+        "LGHT: m is 2, expected 3",
+    );
     // A light count larger than the section can hold.
-    check(&|s| section(s, b"LGHT")[0..4].copy_from_slice(&1000u32.to_le_bytes()), "do not fit");
+    check(
+        &|s| section(s, b"LGHT")[0..4].copy_from_slice(&1000u32.to_le_bytes()),
+        "do not fit",
+    );
     // Grid n disagrees with start/end/step.
-    check(&|s| section(s, b"GRID")[24..28].copy_from_slice(&8u32.to_le_bytes()), "sample count is 8, expected 7");
+    check(
+        &|s| section(s, b"GRID")[24..28].copy_from_slice(&8u32.to_le_bytes()),
+        "sample count is 8, expected 7",
+    );
     // A basis entry that is no longer Q T.
     check(
         &|s| {
@@ -161,12 +187,27 @@ fn inconsistent_contents_are_rejected_with_a_valid_checksum() {
         "differs from Q T",
     );
     // Trailing bytes inside a section of the current minor version.
-    check(&|s| section(s, b"INFO").extend_from_slice(&[0; 8]), "INFO: section is");
+    check(
+        &|s| section(s, b"INFO").extend_from_slice(&[0; 8]),
+        "INFO: section is",
+    );
     // Missing and duplicated sections.
-    check(&|s| s.retain(|(t, _)| t != b"MATL"), "required section MATL is missing");
-    check(&|s| { let d = s[0].clone(); s.push(d); }, "appears twice");
+    check(
+        &|s| s.retain(|(t, _)| t != b"MATL"),
+        "required section MATL is missing",
+    );
+    check(
+        &|s| {
+            let d = s[0].clone();
+            s.push(d);
+        },
+        "appears twice",
+    );
     // Report that is not JSON, and one whose m disagrees.
-    check(&|s| *section(s, b"REPT") = b"{not json".to_vec(), "report JSON is invalid");
+    check(
+        &|s| *section(s, b"REPT") = b"{not json".to_vec(),
+        "report JSON is invalid",
+    );
     check(
         &|s| {
             let r = String::from_utf8(section(s, b"REPT").clone()).unwrap();
@@ -175,7 +216,10 @@ fn inconsistent_contents_are_rejected_with_a_valid_checksum() {
         "report says m = 4",
     );
     // A pair index past the materials.
-    check(&|s| section(s, b"PAIR")[4..8].copy_from_slice(&9u32.to_le_bytes()), "refers past the 2 materials");
+    check(
+        &|s| section(s, b"PAIR")[4..8].copy_from_slice(&9u32.to_le_bytes()),
+        "refers past the 2 materials",
+    );
     // Invalid UTF-8 in a name.
     check(&|s| section(s, b"LGHT")[12] = 0xFF, "not valid UTF-8");
 }

@@ -14,12 +14,19 @@ use std::collections::BTreeMap;
 fn example_round_trips_and_encodes_identically() {
     let b = example_bundle();
     let bytes = b.to_bytes();
-    assert_eq!(bytes, example_bundle().to_bytes(), "same inputs must give the same bytes");
+    assert_eq!(
+        bytes,
+        example_bundle().to_bytes(),
+        "same inputs must give the same bytes"
+    );
     let back = Bundle::from_bytes(&bytes).unwrap();
     assert_eq!(back, b);
     assert_eq!(back.to_bytes(), bytes);
     assert_eq!(back.format_version(), (1, 0));
-    assert_eq!(back.checksum_hex(), format!("{:08x}", crc32(&bytes[..bytes.len() - 4])));
+    assert_eq!(
+        back.checksum_hex(),
+        format!("{:08x}", crc32(&bytes[..bytes.len() - 4]))
+    );
     assert_eq!(back.two_bounce_pairs(), &[(0, 1), (1, 1)]);
     assert_eq!(back.spectra().unwrap().materials[0], vec![0.5; 7]);
 }
@@ -27,13 +34,27 @@ fn example_round_trips_and_encodes_identically() {
 #[test]
 fn header_matches_the_documented_layout() {
     let bytes = example_bundle().to_bytes();
-    assert_eq!(&bytes[..8], &[0x89, 0x53, 0x48, 0x41, 0x52, 0x50, 0x0d, 0x0a]);
+    assert_eq!(
+        &bytes[..8],
+        &[0x89, 0x53, 0x48, 0x41, 0x52, 0x50, 0x0d, 0x0a]
+    );
     assert_eq!(u16::from_le_bytes([bytes[8], bytes[9]]), 1);
     assert_eq!(u16::from_le_bytes([bytes[10], bytes[11]]), 0);
-    assert_eq!(u64::from_le_bytes(bytes[16..24].try_into().unwrap()), bytes.len() as u64);
+    assert_eq!(
+        u64::from_le_bytes(bytes[16..24].try_into().unwrap()),
+        bytes.len() as u64
+    );
     let (_, _, s) = split(&bytes);
-    let tags: Vec<String> = s.iter().map(|(t, _)| String::from_utf8(t.to_vec()).unwrap()).collect();
-    assert_eq!(tags, ["INFO", "GRID", "CMFS", "BASE", "DISP", "LGHT", "MATL", "REPT", "PAIR", "SPEC"]);
+    let tags: Vec<String> = s
+        .iter()
+        .map(|(t, _)| String::from_utf8(t.to_vec()).unwrap())
+        .collect();
+    assert_eq!(
+        tags,
+        [
+            "INFO", "GRID", "CMFS", "BASE", "DISP", "LGHT", "MATL", "REPT", "PAIR", "SPEC"
+        ]
+    );
     // The independent container writer reproduces the file byte for byte.
     assert_eq!(join(1, 0, &s), bytes);
 }
@@ -54,7 +75,10 @@ fn unknown_sections_of_a_newer_minor_are_skipped() {
     // An unknown section alone is skipped at any minor; appended fields only for newer minors.
     let (_, _, mut s) = split(&b.to_bytes());
     s.push((*b"XTRA", vec![1, 2, 3]));
-    assert_eq!(Bundle::from_bytes(&join(1, 0, &s)).unwrap().parts(), b.parts());
+    assert_eq!(
+        Bundle::from_bytes(&join(1, 0, &s)).unwrap().parts(),
+        b.parts()
+    );
     section(&mut s, b"INFO").extend_from_slice(&[0; 8]);
     assert!(Bundle::from_bytes(&join(1, 0, &s)).is_err());
 }
@@ -67,7 +91,10 @@ fn write_atomic_replaces_the_file_and_leaves_no_temporary() {
     let b = example_bundle();
     b.write_atomic(&path).unwrap();
     assert_eq!(Bundle::read(&path).unwrap(), b);
-    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(names, vec![std::ffi::OsString::from("scene.sharp")]);
     // Writing into a directory that does not exist fails and names the path.
     let bad = dir.path().join("no/such/dir/x.sharp");
@@ -83,9 +110,14 @@ fn accessors_agree_with_the_matrices() {
     assert_eq!(c.as_slice(), b.in_fit_material("red").unwrap());
     assert!(b.in_fit_material("blue").is_none());
     assert!(b.in_fit_light("E").is_some() && b.in_fit_light("D65").is_none());
-    assert_eq!(mul(&[1.0, 2.0, 3.0], &[2.0, 0.5, -1.0]), vec![2.0, 1.0, -3.0]);
+    assert_eq!(
+        mul(&[1.0, 2.0, 3.0], &[2.0, 0.5, -1.0]),
+        vec![2.0, 1.0, -3.0]
+    );
     // coeffs_to(xyz) equals k CMF^T (Q~ c) computed directly.
-    let rec = b.basis().reconstruct(&nalgebra::DVector::from_column_slice(&c));
+    let rec = b
+        .basis()
+        .reconstruct(&nalgebra::DVector::from_column_slice(&c));
     let direct = b.cmfs().transpose() * rec * b.white().xyz_scale;
     let via = b.coeffs_to(DisplaySpace::Xyz, &c);
     for i in 0..3 {
@@ -96,7 +128,12 @@ fn accessors_agree_with_the_matrices() {
 }
 
 fn report(m: usize, lights: &[String], materials: &[String], cond: f64) -> FitReport {
-    let st = ErrorStats { median: 0.25, p99: 1.5, max: 3.0, count: materials.len() };
+    let st = ErrorStats {
+        median: 0.25,
+        p99: 1.5,
+        max: 3.0,
+        count: materials.len(),
+    };
     FitReport {
         solver: "reduced".into(),
         m,
@@ -109,8 +146,17 @@ fn report(m: usize, lights: &[String], materials: &[String], cond: f64) -> FitRe
             .iter()
             .map(|l| LightErrors {
                 light: l.clone(),
-                sharp: BounceErrors { one_bounce: st, two_bounce: None },
-                baselines: BTreeMap::from([("rgb".to_string(), BounceErrors { one_bounce: st, two_bounce: Some(st) })]),
+                sharp: BounceErrors {
+                    one_bounce: st,
+                    two_bounce: None,
+                },
+                baselines: BTreeMap::from([(
+                    "rgb".to_string(),
+                    BounceErrors {
+                        one_bounce: st,
+                        two_bounce: Some(st),
+                    },
+                )]),
             })
             .collect(),
         lights: lights.to_vec(),
@@ -186,16 +232,34 @@ fn builder_rejects_non_finite_and_inconsistent_parts() {
     let mut p = good.clone();
     p.report.cond_t = f64::NAN;
     let msg = Bundle::new(p).unwrap_err().to_string();
-    assert!(msg.contains("cond_t") && msg.contains("not finite"), "{msg}");
+    assert!(
+        msg.contains("cond_t") && msg.contains("not finite"),
+        "{msg}"
+    );
     let mut p = good.clone();
     p.materials[1].name = "grey".into();
-    assert!(Bundle::new(p).unwrap_err().to_string().contains("appears twice"));
+    assert!(
+        Bundle::new(p)
+            .unwrap_err()
+            .to_string()
+            .contains("appears twice")
+    );
     let mut p = good.clone();
     p.report.materials.pop();
-    assert!(Bundle::new(p).unwrap_err().to_string().contains("material names"));
+    assert!(
+        Bundle::new(p)
+            .unwrap_err()
+            .to_string()
+            .contains("material names")
+    );
     let mut p = good;
     p.display[0] = DMatrix::zeros(3, 2);
-    assert!(Bundle::new(p).unwrap_err().to_string().contains("srgb-linear is 3 x 2"));
+    assert!(
+        Bundle::new(p)
+            .unwrap_err()
+            .to_string()
+            .contains("srgb-linear is 3 x 2")
+    );
 }
 
 proptest! {

@@ -20,8 +20,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let result = (|| -> Result<()> {
         let mut f = std::fs::File::create(&tmp)
             .with_context(|| format!("{}: cannot create temporary file", tmp.display()))?;
-        f.write_all(bytes).with_context(|| format!("{}: write failed", tmp.display()))?;
-        f.sync_all().with_context(|| format!("{}: sync failed", tmp.display()))?;
+        f.write_all(bytes)
+            .with_context(|| format!("{}: write failed", tmp.display()))?;
+        f.sync_all()
+            .with_context(|| format!("{}: sync failed", tmp.display()))?;
         std::fs::rename(&tmp, path)
             .with_context(|| format!("{}: cannot move output into place", path.display()))?;
         Ok(())

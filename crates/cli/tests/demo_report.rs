@@ -10,7 +10,11 @@ fn sharp() -> Command {
 }
 
 fn chromium() -> Option<PathBuf> {
-    for c in ["/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"] {
+    for c in [
+        "/usr/bin/chromium",
+        "/usr/bin/chromium-browser",
+        "/usr/bin/google-chrome",
+    ] {
         if Path::new(c).exists() {
             return Some(PathBuf::from(c));
         }
@@ -41,7 +45,9 @@ fn browser(exe: &Path, profile: &Path) -> Command {
 
 /// Fraction of pixels that differ from the top-left pixel.
 fn non_background_fraction(png_path: &Path) -> f64 {
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(png_path).unwrap()));
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(png_path).unwrap(),
+    ));
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size()];
     let info = reader.next_frame(&mut buf).unwrap();
@@ -55,7 +61,11 @@ fn non_background_fraction(png_path: &Path) -> f64 {
 fn quick_demo_report_renders_in_headless_chromium() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("demo");
-    let status = sharp().args(["demo", "--quick", "--out"]).arg(&out).status().unwrap();
+    let status = sharp()
+        .args(["demo", "--quick", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
     assert!(status.success(), "sharp demo --quick failed");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
@@ -69,7 +79,10 @@ fn quick_demo_report_renders_in_headless_chromium() {
         for row in light["rows"].as_array().unwrap() {
             if let Some(p99) = row["de00"]["p99"].as_f64() {
                 assert!(p99.is_finite());
-                assert!(html.contains(&format!("/ {p99:.2} /")), "p99 {p99} of a row missing from the page");
+                assert!(
+                    html.contains(&format!("/ {p99:.2} /")),
+                    "p99 {p99} of a row missing from the page"
+                );
                 checked += 1;
             }
         }
@@ -80,7 +93,9 @@ fn quick_demo_report_renders_in_headless_chromium() {
     }
 
     let Some(exe) = chromium() else {
-        eprintln!("SKIPPED: chromium not installed (apt-get install chromium); the page was not opened");
+        eprintln!(
+            "SKIPPED: chromium not installed (apt-get install chromium); the page was not opened"
+        );
         return;
     };
     let url = format!("file://{}", out.join("report.html").display());
@@ -95,9 +110,17 @@ fn quick_demo_report_renders_in_headless_chromium() {
     let log = String::from_utf8_lossy(&run.stderr).to_string();
     assert!(shot.exists(), "chromium wrote no screenshot: {log}");
     let fraction = non_background_fraction(&shot);
-    assert!(fraction > 0.05, "screenshot is nearly blank ({:.3} of pixels differ from the background)", fraction);
+    assert!(
+        fraction > 0.05,
+        "screenshot is nearly blank ({:.3} of pixels differ from the background)",
+        fraction
+    );
 
-    let dom = browser(&exe, &dir.path().join("profile2")).arg("--dump-dom").arg(&url).output().unwrap();
+    let dom = browser(&exe, &dir.path().join("profile2"))
+        .arg("--dump-dom")
+        .arg(&url)
+        .output()
+        .unwrap();
     let dom_text = String::from_utf8_lossy(&dom.stdout);
     let log2 = String::from_utf8_lossy(&dom.stderr).to_string();
     let marker = dom_text
@@ -106,11 +129,20 @@ fn quick_demo_report_renders_in_headless_chromium() {
         .and_then(|s| s.split('"').next())
         .unwrap_or_else(|| panic!("the page's load script did not run: {log2}"));
     let (ok, total) = marker.split_once('/').unwrap();
-    assert!(total.parse::<usize>().unwrap() >= 10, "too few images on the page: {marker}");
+    assert!(
+        total.parse::<usize>().unwrap() >= 10,
+        "too few images on the page: {marker}"
+    );
     assert_eq!(ok, total, "not every image loaded: {marker}");
     for line in log.lines().chain(log2.lines()) {
         let console = line.contains(":CONSOLE") || line.contains("Uncaught");
-        assert!(!(console && (line.contains("Error") || line.contains("Uncaught"))), "console error: {line}");
+        assert!(
+            !(console && (line.contains("Error") || line.contains("Uncaught"))),
+            "console error: {line}"
+        );
     }
-    eprintln!("report rendered: {marker} images loaded, {:.0}% of the screenshot drawn", fraction * 100.0);
+    eprintln!(
+        "report rendered: {marker} images loaded, {:.0}% of the screenshot drawn",
+        fraction * 100.0
+    );
 }

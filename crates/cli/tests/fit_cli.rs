@@ -7,7 +7,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn sharp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sharp")).args(args).output().expect("run sharp")
+    Command::new(env!("CARGO_BIN_EXE_sharp"))
+        .args(args)
+        .output()
+        .expect("run sharp")
 }
 
 fn stderr(o: &Output) -> String {
@@ -26,13 +29,28 @@ fn path_str(p: &Path) -> &str {
 /// Fits ColorChecker under D65 at m = 4 with a small pair sample and returns (bundle, report).
 fn small_fit(dir: &Path, name: &str, extra: &[&str]) -> (PathBuf, Value) {
     let out = dir.join(name);
-    let m = if extra.contains(&"--m") { vec![] } else { vec!["--m", "4"] };
-    let mut args = vec!["fit", "--lights", "D65", "--materials", "colorchecker24", "--pairs", "200"];
+    let m = if extra.contains(&"--m") {
+        vec![]
+    } else {
+        vec!["--m", "4"]
+    };
+    let mut args = vec![
+        "fit",
+        "--lights",
+        "D65",
+        "--materials",
+        "colorchecker24",
+        "--pairs",
+        "200",
+    ];
     args.extend_from_slice(&m);
     args.extend_from_slice(extra);
     args.extend_from_slice(&["--out", path_str(&out), "--json"]);
     let stdout = ok(&sharp(&args));
-    (out, serde_json::from_str(&stdout).expect("--json prints the report"))
+    (
+        out,
+        serde_json::from_str(&stdout).expect("--json prints the report"),
+    )
 }
 
 #[test]
@@ -50,18 +68,38 @@ fn fit_writes_a_bundle_and_a_json_report_with_every_baseline() {
     // 24 materials have 300 unordered pairs, more than the 200 asked for: a sample of 200.
     assert_eq!(light["sharp"]["two_bounce"]["count"], 200);
     for b in ["rgb", "pca", "pca-light-matrix", "full", "drew-finlayson"] {
-        assert!(light["baselines"][b]["one_bounce"]["p99"].is_number(), "baseline {b} missing: {light}");
+        assert!(
+            light["baselines"][b]["one_bounce"]["p99"].is_number(),
+            "baseline {b} missing: {light}"
+        );
     }
     // m = n is exact, and RGB is exact for one bounce under D65 (albedo is defined under D65).
-    assert!(light["baselines"]["full"]["two_bounce"]["max"].as_f64().unwrap() < 1e-6);
-    assert!(light["baselines"]["rgb"]["one_bounce"]["max"].as_f64().unwrap() < 1e-6);
+    assert!(
+        light["baselines"]["full"]["two_bounce"]["max"]
+            .as_f64()
+            .unwrap()
+            < 1e-6
+    );
+    assert!(
+        light["baselines"]["rgb"]["one_bounce"]["max"]
+            .as_f64()
+            .unwrap()
+            < 1e-6
+    );
     let p99 = light["sharp"]["one_bounce"]["p99"].as_f64().unwrap();
     assert!(p99 > 0.0 && p99 < 20.0, "p99 {p99}");
     let inputs = report["inputs"].as_array().unwrap();
     assert_eq!(inputs[0]["path"], "library:D65");
     assert_eq!(inputs[1]["path"], "library:colorchecker24");
-    assert!(inputs.iter().all(|i| i["sha256"].as_str().unwrap().len() == 64));
-    assert!(report["seconds"].is_null(), "timing only with --record-timing");
+    assert!(
+        inputs
+            .iter()
+            .all(|i| i["sha256"].as_str().unwrap().len() == 64)
+    );
+    assert!(
+        report["seconds"].is_null(),
+        "timing only with --record-timing"
+    );
 }
 
 #[test]
@@ -76,33 +114,74 @@ fn same_inputs_give_byte_identical_bundles() {
 fn eval_on_the_fit_sets_reproduces_the_report_and_warns_about_held_out_sets() {
     let dir = tempfile::tempdir().unwrap();
     let (bundle, report) = small_fit(dir.path(), "cc.sharp", &[]);
-    let o = sharp(&["eval", path_str(&bundle), "--lights", "D65", "--materials", "colorchecker24", "--json"]);
+    let o = sharp(&[
+        "eval",
+        path_str(&bundle),
+        "--lights",
+        "D65",
+        "--materials",
+        "colorchecker24",
+        "--json",
+    ]);
     let ev: Value = serde_json::from_str(&ok(&o)).unwrap();
-    assert!(!stderr(&o).contains("not in the bundle's fit"), "{}", stderr(&o));
+    assert!(
+        !stderr(&o).contains("not in the bundle's fit"),
+        "{}",
+        stderr(&o)
+    );
     // Same basis, same materials, the bundle's stored pairs: the same numbers, bit for bit.
     assert_eq!(ev["per_light"][0]["sharp"], report["per_light"][0]["sharp"]);
 
-    let o = sharp(&["eval", path_str(&bundle), "--lights", "D65,A", "--materials", "cie224-r99"]);
+    let o = sharp(&[
+        "eval",
+        path_str(&bundle),
+        "--lights",
+        "D65,A",
+        "--materials",
+        "cie224-r99",
+    ]);
     let table = ok(&o);
     let err = stderr(&o);
-    assert!(err.contains("light(s) not in the bundle's fit") && err.contains(": A"), "{err}");
+    assert!(
+        err.contains("light(s) not in the bundle's fit") && err.contains(": A"),
+        "{err}"
+    );
     assert!(err.contains("material(s) not in the bundle's fit"), "{err}");
-    assert!(table.contains("sharp m=4") && table.contains("rgb"), "{table}");
+    assert!(
+        table.contains("sharp m=4") && table.contains("rgb"),
+        "{table}"
+    );
 }
 
 #[test]
 fn m_auto_says_why_it_stopped() {
     let dir = tempfile::tempdir().unwrap();
     // A generous target is met at once by the smallest m.
-    let (_, r) = small_fit(dir.path(), "easy.sharp", &["--m", "auto", "--target-de", "50"]);
+    let (_, r) = small_fit(
+        dir.path(),
+        "easy.sharp",
+        &["--m", "auto", "--target-de", "50"],
+    );
     assert_eq!(r["m"], 3);
     assert_eq!(r["auto_m"]["target_met"], true);
-    assert!(r["auto_m"]["reason"].as_str().unwrap().contains("smallest m"));
+    assert!(
+        r["auto_m"]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("smallest m")
+    );
     // An impossible target is missed; the report says by how much.
-    let (_, r) = small_fit(dir.path(), "hard.sharp", &["--m", "auto", "--target-de", "0.00001"]);
+    let (_, r) = small_fit(
+        dir.path(),
+        "hard.sharp",
+        &["--m", "auto", "--target-de", "0.00001"],
+    );
     assert_eq!(r["auto_m"]["target_met"], false);
     let reason = r["auto_m"]["reason"].as_str().unwrap();
-    assert!(reason.contains("not met") && reason.contains("over the target"), "{reason}");
+    assert!(
+        reason.contains("not met") && reason.contains("over the target"),
+        "{reason}"
+    );
     let tried = r["auto_m"]["tried"].as_array().unwrap();
     assert!(tried.len() >= 2);
 }
@@ -113,7 +192,10 @@ fn config_file_supplies_options_with_paths_relative_to_it() {
     // 380-780 nm every 20 nm: flat 0.5 and a ramp 0.1 -> 0.9.
     let mut csv = String::from("wavelength_nm,flat,ramp\n");
     for w in (380..=780).step_by(20) {
-        csv.push_str(&format!("{w},0.5,{:.2}\n", 0.1 + 0.8 * (w - 380) as f64 / 400.0));
+        csv.push_str(&format!(
+            "{w},0.5,{:.2}\n",
+            0.1 + 0.8 * (w - 380) as f64 / 400.0
+        ));
     }
     std::fs::write(dir.path().join("mats.csv"), csv).unwrap();
     std::fs::write(
@@ -123,8 +205,15 @@ fn config_file_supplies_options_with_paths_relative_to_it() {
     .unwrap();
     let out = dir.path().join("cfg.sharp");
     let cfg = dir.path().join("fit.toml");
-    let r: Value = serde_json::from_str(&ok(&sharp(&["fit", "--config", path_str(&cfg), "--out", path_str(&out), "--json"])))
-        .unwrap();
+    let r: Value = serde_json::from_str(&ok(&sharp(&[
+        "fit",
+        "--config",
+        path_str(&cfg),
+        "--out",
+        path_str(&out),
+        "--json",
+    ])))
+    .unwrap();
     assert_eq!(r["m"], 3);
     assert_eq!(r["lights"].as_array().unwrap().len(), 2);
     assert_eq!(r["materials"].as_array().unwrap().len(), 26);
@@ -132,7 +221,10 @@ fn config_file_supplies_options_with_paths_relative_to_it() {
     assert!(file_input["path"].as_str().unwrap().ends_with("mats.csv"));
     // The hash of the file's bytes: hashlib.sha256 of the same text built in Python
     // ("".join(f"{w},0.5,{0.1+0.8*(w-380)/400:.2f}\\n" for w in range(380,781,20)) after the header).
-    assert_eq!(file_input["sha256"], "3ca69b3097db6a0779bb170c3aa8fec833d74278c27975d84563dd02ac2e8f8f");
+    assert_eq!(
+        file_input["sha256"],
+        "3ca69b3097db6a0779bb170c3aa8fec833d74278c27975d84563dd02ac2e8f8f"
+    );
 }
 
 fn assert_fails_cleanly(args: &[&str], out: &Path, expect: &[&str]) {
@@ -161,36 +253,145 @@ fn bad_inputs_give_clear_errors_and_no_output() {
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();
         assert_fails_cleanly(&refs, &out, expect);
     };
-    run(&["--lights", "D66", "--materials", "colorchecker24"], &["D66"]);
-    run(&["--lights", "D65", "--materials", "nosuchset"], &["nosuchset"]);
-    run(&["--lights", "D65", "--materials", "colorchecker24", "--m", "0"], &["--m"]);
-    run(&["--lights", "D65", "--materials", "colorchecker24", "--m", "six"], &["--m", "six"]);
-    run(&["--lights", "D65", "--materials", "colorchecker24", "--m", "62"], &["m = 62"]);
-    run(&["--lights", "D65", "--materials", "colorchecker24", "--bounces", "3"], &["--bounces"]);
-    run(&["--lights", "D65", "--materials", "colorchecker24", "--solver", "magic"], &["magic"]);
-    run(&["--lights", "D65", "--materials", "colorchecker24", "--target-de=-1", "--m", "auto"], &["--target-de"]);
-    run(&["--lights", "D65", "--materials", "colorchecker24", "--lab-reference", "d50"], &["d50"]);
-    run(&["--lights", "D65", "--materials", "colorchecker24", "--grid", "700:400:5"], &["--grid"]);
+    run(
+        &["--lights", "D66", "--materials", "colorchecker24"],
+        &["D66"],
+    );
+    run(
+        &["--lights", "D65", "--materials", "nosuchset"],
+        &["nosuchset"],
+    );
+    run(
+        &[
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+            "--m",
+            "0",
+        ],
+        &["--m"],
+    );
+    run(
+        &[
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+            "--m",
+            "six",
+        ],
+        &["--m", "six"],
+    );
+    run(
+        &[
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+            "--m",
+            "62",
+        ],
+        &["m = 62"],
+    );
+    run(
+        &[
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+            "--bounces",
+            "3",
+        ],
+        &["--bounces"],
+    );
+    run(
+        &[
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+            "--solver",
+            "magic",
+        ],
+        &["magic"],
+    );
+    run(
+        &[
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+            "--target-de=-1",
+            "--m",
+            "auto",
+        ],
+        &["--target-de"],
+    );
+    run(
+        &[
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+            "--lab-reference",
+            "d50",
+        ],
+        &["d50"],
+    );
+    run(
+        &[
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+            "--grid",
+            "700:400:5",
+        ],
+        &["--grid"],
+    );
     run(&["--materials", "colorchecker24"], &["no lights"]);
 
     // A malformed material file: the error names the file and the line.
     let bad = dir.path().join("bad.csv");
     std::fs::write(&bad, "wavelength_nm,a\n400,0.5\n410,abc\n420,0.5\n").unwrap();
-    run(&["--lights", "D65", "--materials", path_str(&bad)], &["bad.csv", "3"]);
+    run(
+        &["--lights", "D65", "--materials", path_str(&bad)],
+        &["bad.csv", "3"],
+    );
 
     // A config with an unknown key: the error names the file, the line and the key.
     let cfg = dir.path().join("typo.toml");
-    std::fs::write(&cfg, "lights = [\"D65\"]\nmaterials = [\"colorchecker24\"]\nmm = 4\n").unwrap();
-    run(&["--config", path_str(&cfg)], &["typo.toml", "line 3", "mm"]);
+    std::fs::write(
+        &cfg,
+        "lights = [\"D65\"]\nmaterials = [\"colorchecker24\"]\nmm = 4\n",
+    )
+    .unwrap();
+    run(
+        &["--config", path_str(&cfg)],
+        &["typo.toml", "line 3", "mm"],
+    );
 
     // No --out at all.
     let o = sharp(&["fit", "--lights", "D65", "--materials", "colorchecker24"]);
-    assert!(!o.status.success() && stderr(&o).contains("--out"), "{}", stderr(&o));
+    assert!(
+        !o.status.success() && stderr(&o).contains("--out"),
+        "{}",
+        stderr(&o)
+    );
 
     // A missing output directory is reported before any work is done.
     let nowhere = dir.path().join("missing/dir/x.sharp");
     assert_fails_cleanly(
-        &["fit", "--lights", "D65", "--materials", "colorchecker24", "--out", path_str(&nowhere)],
+        &[
+            "fit",
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+            "--out",
+            path_str(&nowhere),
+        ],
         &nowhere,
         &["does not exist"],
     );
@@ -208,9 +409,19 @@ fn eval_rejects_corrupt_bundles() {
     let truncated = dir.path().join("truncated.sharp");
     std::fs::write(&truncated, &bytes[..mid]).unwrap();
     for b in [&corrupt, &truncated] {
-        let o = sharp(&["eval", path_str(b), "--lights", "D65", "--materials", "colorchecker24"]);
+        let o = sharp(&[
+            "eval",
+            path_str(b),
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+        ]);
         assert!(!o.status.success());
         let err = stderr(&o);
-        assert!(err.contains(b.file_name().unwrap().to_str().unwrap()) && !err.contains("panicked"), "{err}");
+        assert!(
+            err.contains(b.file_name().unwrap().to_str().unwrap()) && !err.contains("panicked"),
+            "{err}"
+        );
     }
 }

@@ -18,11 +18,19 @@ fn repo() -> PathBuf {
 }
 
 fn hard(file: &str) -> String {
-    repo().join("tests/data/hard").join(file).to_string_lossy().into_owned()
+    repo()
+        .join("tests/data/hard")
+        .join(file)
+        .to_string_lossy()
+        .into_owned()
 }
 
 fn ingest(file: &str) -> String {
-    repo().join("tests/data/ingest").join(file).to_string_lossy().into_owned()
+    repo()
+        .join("tests/data/ingest")
+        .join(file)
+        .to_string_lossy()
+        .into_owned()
 }
 
 /// Runs `sharp args...` (with extra environment) and checks it did not panic.
@@ -47,7 +55,11 @@ fn run(args: &[&str]) -> Output {
 
 fn ok(args: &[&str]) -> Output {
     let out = run(args);
-    assert!(out.status.success(), "sharp {args:?} failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "sharp {args:?} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     out
 }
 
@@ -55,7 +67,11 @@ fn ok(args: &[&str]) -> Output {
 fn fails(args: &[&str]) -> String {
     let out = run(args);
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(1), "sharp {args:?} should fail with 1:\n{stderr}");
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "sharp {args:?} should fail with 1:\n{stderr}"
+    );
     assert!(stderr.contains("error"), "no error message: {stderr}");
     stderr
 }
@@ -68,7 +84,10 @@ fn assert_finite_json(v: &Value, path: &str) {
         Value::Array(a) => {
             let numeric = a.iter().any(Value::is_number);
             for (i, x) in a.iter().enumerate() {
-                assert!(!(numeric && x.is_null()), "{path}[{i}] is null in a numeric array (a NaN?)");
+                assert!(
+                    !(numeric && x.is_null()),
+                    "{path}[{i}] is null in a numeric array (a NaN?)"
+                );
                 assert_finite_json(x, &format!("{path}[{i}]"));
             }
         }
@@ -87,14 +106,36 @@ fn inspect_json(bundle: &Path) -> Value {
 }
 
 /// Fits, then checks every output derived from the bundle for non-finite values.
-fn fit_and_check_outputs(dir: &Path, label: &str, lights: &str, materials: &str, m: &str, extra: &[&str]) -> Value {
+fn fit_and_check_outputs(
+    dir: &Path,
+    label: &str,
+    lights: &str,
+    materials: &str,
+    m: &str,
+    extra: &[&str],
+) -> Value {
     let bundle = dir.join(format!("{label}.sharp"));
-    let mut args = vec!["fit", "--lights", lights, "--materials", materials, "--m", m, "--pairs", "2000", "--out", bundle.to_str().unwrap()];
+    let mut args = vec![
+        "fit",
+        "--lights",
+        lights,
+        "--materials",
+        materials,
+        "--m",
+        m,
+        "--pairs",
+        "2000",
+        "--out",
+        bundle.to_str().unwrap(),
+    ];
     args.extend_from_slice(extra);
     let out = ok(&args);
     let stderr = String::from_utf8_lossy(&out.stderr);
     for bad in ["NaN", "inf "] {
-        assert!(!stderr.contains(bad), "{label}: '{bad}' in the fit summary:\n{stderr}");
+        assert!(
+            !stderr.contains(bad),
+            "{label}: '{bad}' in the fit summary:\n{stderr}"
+        );
     }
     let doc = inspect_json(&bundle);
     assert_finite_json(&doc, label);
@@ -103,21 +144,40 @@ fn fit_and_check_outputs(dir: &Path, label: &str, lights: &str, materials: &str,
     assert!((1.0..=105.0).contains(&cond), "{label}: cond(T) = {cond}");
     for lang in ["wgsl", "glsl"] {
         let code = dir.join(format!("{label}.{lang}"));
-        ok(&["codegen", "--lang", lang, "--out", code.to_str().unwrap(), bundle.to_str().unwrap()]);
+        ok(&[
+            "codegen",
+            "--lang",
+            lang,
+            "--out",
+            code.to_str().unwrap(),
+            bundle.to_str().unwrap(),
+        ]);
         let text = std::fs::read_to_string(&code).unwrap();
         for bad in ["NaN", "nan", "inf", "Inf"] {
             let hit = text.match_indices(bad).find(|(i, _)| {
                 // Identifiers like `info` or `infer` are fine; a literal is `inf` as a word.
                 let after = text[i + bad.len()..].chars().next().unwrap_or(' ');
                 let before = text[..*i].chars().last().unwrap_or(' ');
-                !after.is_alphanumeric() && after != '_' && !before.is_alphanumeric() && before != '_'
+                !after.is_alphanumeric()
+                    && after != '_'
+                    && !before.is_alphanumeric()
+                    && before != '_'
             });
-            assert!(hit.is_none(), "{label}: non-finite literal '{bad}' in generated {lang}");
+            assert!(
+                hit.is_none(),
+                "{label}: non-finite literal '{bad}' in generated {lang}"
+            );
         }
     }
     let table = dir.join(format!("{label}.convert.json"));
     // `convert` takes repeated values (space-separated), not the comma lists of `fit`.
-    let mut conv_args = vec!["convert", bundle.to_str().unwrap(), "--out", table.to_str().unwrap(), "--lights"];
+    let mut conv_args = vec![
+        "convert",
+        bundle.to_str().unwrap(),
+        "--out",
+        table.to_str().unwrap(),
+        "--lights",
+    ];
     conv_args.extend(lights.split(','));
     conv_args.push("--materials");
     conv_args.extend(materials.split(','));
@@ -145,14 +205,23 @@ fn spiky_and_line_lights_finish_with_finite_outputs() {
     let laser_d65 = format!("D65,{laser}");
     let cases: Vec<(&str, &str, &str, &str)> = vec![
         ("fluorescent", "F2,F10,F11", "colorchecker24", "6"),
-        ("fl3", "FL3.1,FL3.4,FL3.8,FL3.12,FL3.15", "colorchecker24", "12"),
+        (
+            "fl3",
+            "FL3.1,FL3.4,FL3.8,FL3.12,FL3.15",
+            "colorchecker24",
+            "12",
+        ),
         ("led_rgb", "LED-RGB1", "cie224-r99", "6"),
         ("laser_d65", &laser_d65, "colorchecker24", "6"),
         ("hg", &hg, "colorchecker24", "3"),
     ];
     for (label, lights, materials, m) in cases {
         let report = fit_and_check_outputs(d, label, lights, materials, m, &[]);
-        println!("{label}: worst one-bounce max dE00 {:.3}, cond(T) {:.2}", worst_sharp_max(&report), report["cond_t"]);
+        println!(
+            "{label}: worst one-bounce max dE00 {:.3}, cond(T) {:.2}",
+            worst_sharp_max(&report),
+            report["cond_t"]
+        );
     }
 }
 
@@ -161,17 +230,51 @@ fn extreme_and_degenerate_materials_finish_with_finite_outputs() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let cases: Vec<(&str, String, String, &str)> = vec![
-        ("near_black", "D65,A,F11".into(), hard("near_black.csv"), "6"),
-        ("near_white", "D65,F2".into(), format!("{},colorchecker24", hard("near_white.csv")), "6"),
+        (
+            "near_black",
+            "D65,A,F11".into(),
+            hard("near_black.csv"),
+            "6",
+        ),
+        (
+            "near_white",
+            "D65,F2".into(),
+            format!("{},colorchecker24", hard("near_white.csv")),
+            "6",
+        ),
         ("blocks", "D65".into(), hard("optimal_blocks.csv"), "6"),
-        ("fluorescent_refl", "D65,A".into(), format!("{},colorchecker24", hard("fluorescent_1.3.csv")), "6"),
-        ("duplicates", "D65,F2".into(), hard("duplicate_spectra.csv"), "3"),
-        ("identical_lights", hard("d65_twice.csv"), "colorchecker24".into(), "6"),
-        ("lights_1e6_apart", format!("{},{}", hard("d65.csv"), hard("d65_x1e-6.csv")), "colorchecker24".into(), "6"),
+        (
+            "fluorescent_refl",
+            "D65,A".into(),
+            format!("{},colorchecker24", hard("fluorescent_1.3.csv")),
+            "6",
+        ),
+        (
+            "duplicates",
+            "D65,F2".into(),
+            hard("duplicate_spectra.csv"),
+            "3",
+        ),
+        (
+            "identical_lights",
+            hard("d65_twice.csv"),
+            "colorchecker24".into(),
+            "6",
+        ),
+        (
+            "lights_1e6_apart",
+            format!("{},{}", hard("d65.csv"), hard("d65_x1e-6.csv")),
+            "colorchecker24".into(),
+            "6",
+        ),
     ];
     for (label, lights, materials, m) in cases {
         let report = fit_and_check_outputs(d, label, &lights, &materials, m, &[]);
-        println!("{label}: worst one-bounce max dE00 {:.3}, cond(T) {:.2}", worst_sharp_max(&report), report["cond_t"]);
+        println!(
+            "{label}: worst one-bounce max dE00 {:.3}, cond(T) {:.2}",
+            worst_sharp_max(&report),
+            report["cond_t"]
+        );
     }
 }
 
@@ -181,19 +284,67 @@ fn m_above_the_rank_is_a_clear_error_and_writes_nothing() {
     let out = dir.path().join("x.sharp");
     let o = out.to_str().unwrap();
     // One light x one material, one bounce: rank 1.
-    let e = fails(&["fit", "--lights", "D65", "--materials", &hard("one_material.csv"), "--m", "3", "--bounces", "1", "--out", o]);
+    let e = fails(&[
+        "fit",
+        "--lights",
+        "D65",
+        "--materials",
+        &hard("one_material.csv"),
+        "--m",
+        "3",
+        "--bounces",
+        "1",
+        "--out",
+        o,
+    ]);
     assert!(e.contains("m = 3") && e.contains("rank 1"), "{e}");
     // A material that is a combination of three others: rank 3 under one light, one bounce.
-    let e = fails(&["fit", "--lights", "D65", "--materials", &hard("linear_combination.csv"), "--m", "4", "--bounces", "1", "--out", o]);
+    let e = fails(&[
+        "fit",
+        "--lights",
+        "D65",
+        "--materials",
+        &hard("linear_combination.csv"),
+        "--m",
+        "4",
+        "--bounces",
+        "1",
+        "--out",
+        o,
+    ]);
     assert!(e.contains("rank 3"), "{e}");
     // A monochromatic light: every signal is the same spike, rank 1.
-    let e = fails(&["fit", "--lights", &ingest("good/laser_532nm_0.1nm.csv"), "--materials", "colorchecker24", "--m", "3", "--out", o]);
+    let e = fails(&[
+        "fit",
+        "--lights",
+        &ingest("good/laser_532nm_0.1nm.csv"),
+        "--materials",
+        "colorchecker24",
+        "--m",
+        "3",
+        "--out",
+        o,
+    ]);
     assert!(e.contains("rank 1"), "{e}");
     // m above the grid size.
-    let e = fails(&["fit", "--lights", "D65", "--materials", "colorchecker24", "--m", "70", "--out", o]);
+    let e = fails(&[
+        "fit",
+        "--lights",
+        "D65",
+        "--materials",
+        "colorchecker24",
+        "--m",
+        "70",
+        "--out",
+        o,
+    ]);
     assert!(e.contains("61 samples"), "{e}");
     assert!(!out.exists(), "a failed fit left {}", out.display());
-    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "a failed fit left files behind");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "a failed fit left files behind"
+    );
 }
 
 #[test]
@@ -201,15 +352,41 @@ fn auto_m_stops_at_the_rank_and_says_so() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("auto.sharp");
     let o = out.to_str().unwrap();
-    let fit = ok(&["fit", "--lights", "D65", "--materials", &hard("linear_combination.csv"), "--m", "auto", "--bounces", "1", "--target-de", "1e-9", "--pairs", "100", "--out", o]);
-    let said = format!("{}{}", String::from_utf8_lossy(&fit.stdout), String::from_utf8_lossy(&fit.stderr));
+    let fit = ok(&[
+        "fit",
+        "--lights",
+        "D65",
+        "--materials",
+        &hard("linear_combination.csv"),
+        "--m",
+        "auto",
+        "--bounces",
+        "1",
+        "--target-de",
+        "1e-9",
+        "--pairs",
+        "100",
+        "--out",
+        o,
+    ]);
+    let said = format!(
+        "{}{}",
+        String::from_utf8_lossy(&fit.stdout),
+        String::from_utf8_lossy(&fit.stderr)
+    );
     let doc = inspect_json(&out);
     let auto = &doc["report"]["auto_m"];
     let reason = auto["reason"].as_str().unwrap();
     println!("{reason}");
     assert_eq!(doc["m"].as_u64(), Some(3), "auto m must stop at the rank 3");
-    assert!(reason.contains("rank"), "the reason must say the rank stopped the search: {reason}");
-    assert!(said.contains("rank"), "the summary must say so too:\n{said}");
+    assert!(
+        reason.contains("rank"),
+        "the reason must say the rank stopped the search: {reason}"
+    );
+    assert!(
+        said.contains("rank"),
+        "the summary must say so too:\n{said}"
+    );
 }
 
 /// Parses `tests/data/ingest/EXPECTED.csv` (quoted fields may hold commas).
@@ -251,16 +428,42 @@ fn every_bad_ingest_fixture_stops_the_fit_naming_file_and_line() {
         }
         let path = ingest(file);
         let e = if kind == "illuminant" {
-            fails(&["fit", "--lights", &path, "--materials", "colorchecker24", "--m", "3", "--out", o])
+            fails(&[
+                "fit",
+                "--lights",
+                &path,
+                "--materials",
+                "colorchecker24",
+                "--m",
+                "3",
+                "--out",
+                o,
+            ])
         } else {
-            fails(&["fit", "--lights", "D65", "--materials", &path, "--m", "3", "--out", o])
+            fails(&[
+                "fit",
+                "--lights",
+                "D65",
+                "--materials",
+                &path,
+                "--m",
+                "3",
+                "--out",
+                o,
+            ])
         };
         let name = Path::new(file).file_name().unwrap().to_str().unwrap();
-        assert!(e.contains(name), "{file}: the error does not name the file:\n{e}");
+        assert!(
+            e.contains(name),
+            "{file}: the error does not name the file:\n{e}"
+        );
         if !line.is_empty() {
             let lines: Vec<&str> = line.split('|').collect();
             assert!(
-                lines.iter().any(|l| e.contains(&format!("{name}:{l}:")) || e.contains(&format!("{name}:{l}"))),
+                lines
+                    .iter()
+                    .any(|l| e.contains(&format!("{name}:{l}:"))
+                        || e.contains(&format!("{name}:{l}"))),
                 "{file}: the error does not name line {line}:\n{e}"
             );
         }
@@ -275,7 +478,19 @@ fn corrupted_bundles_are_refused_by_every_reader() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let good = d.join("good.sharp");
-    ok(&["fit", "--lights", "D65,F2", "--materials", "colorchecker24", "--m", "4", "--pairs", "500", "--out", good.to_str().unwrap()]);
+    ok(&[
+        "fit",
+        "--lights",
+        "D65,F2",
+        "--materials",
+        "colorchecker24",
+        "--m",
+        "4",
+        "--pairs",
+        "500",
+        "--out",
+        good.to_str().unwrap(),
+    ]);
     let bytes = std::fs::read(&good).unwrap();
     let mut damaged: Vec<(String, Vec<u8>)> = Vec::new();
     for k in 0..16 {
@@ -291,19 +506,45 @@ fn corrupted_bundles_are_refused_by_every_reader() {
     let mut extended = bytes.clone();
     extended.extend_from_slice(b"trailing garbage");
     damaged.push(("trailing bytes".into(), extended));
-    damaged.push(("a CSV file".into(), std::fs::read(ingest("good/hg_lines_0.1nm.csv")).unwrap()));
+    damaged.push((
+        "a CSV file".into(),
+        std::fs::read(ingest("good/hg_lines_0.1nm.csv")).unwrap(),
+    ));
     let bad = d.join("bad.sharp");
     let b = bad.to_str().unwrap();
     for (what, data) in damaged {
         std::fs::write(&bad, &data).unwrap();
         let e = fails(&["inspect", b]);
-        assert!(e.contains("bad.sharp"), "{what}: the error does not name the file: {e}");
+        assert!(
+            e.contains("bad.sharp"),
+            "{what}: the error does not name the file: {e}"
+        );
         let code = d.join("bad.wgsl");
-        fails(&["codegen", "--lang", "wgsl", "--out", code.to_str().unwrap(), b]);
-        assert!(!code.exists(), "{what}: codegen wrote output from a damaged bundle");
+        fails(&[
+            "codegen",
+            "--lang",
+            "wgsl",
+            "--out",
+            code.to_str().unwrap(),
+            b,
+        ]);
+        assert!(
+            !code.exists(),
+            "{what}: codegen wrote output from a damaged bundle"
+        );
         let table = d.join("bad.json");
-        fails(&["convert", b, "--materials", "colorchecker24", "--out", table.to_str().unwrap()]);
-        assert!(!table.exists(), "{what}: convert wrote output from a damaged bundle");
+        fails(&[
+            "convert",
+            b,
+            "--materials",
+            "colorchecker24",
+            "--out",
+            table.to_str().unwrap(),
+        ]);
+        assert!(
+            !table.exists(),
+            "{what}: convert wrote output from a damaged bundle"
+        );
     }
 }
 
@@ -314,14 +555,33 @@ fn same_inputs_give_byte_identical_bundles_across_runs_and_thread_counts() {
     for (i, threads) in ["1", "2", "2", "4"].iter().enumerate() {
         let p = dir.path().join(format!("run{i}.sharp"));
         let out = run_env(
-            &["fit", "--lights", "D65,F11,LED-RGB1", "--materials", "colorchecker24", "--m", "6", "--pairs", "2000", "--out", p.to_str().unwrap()],
+            &[
+                "fit",
+                "--lights",
+                "D65,F11,LED-RGB1",
+                "--materials",
+                "colorchecker24",
+                "--m",
+                "6",
+                "--pairs",
+                "2000",
+                "--out",
+                p.to_str().unwrap(),
+            ],
             &[("RAYON_NUM_THREADS", threads)],
         );
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         outputs.push((threads.to_string(), std::fs::read(&p).unwrap()));
     }
     for (t, b) in &outputs[1..] {
-        assert!(b == &outputs[0].1, "RAYON_NUM_THREADS={t} gave a different bundle than RAYON_NUM_THREADS=1");
+        assert!(
+            b == &outputs[0].1,
+            "RAYON_NUM_THREADS={t} gave a different bundle than RAYON_NUM_THREADS=1"
+        );
     }
 }
 
@@ -332,14 +592,30 @@ fn per_light_sharp(report: &Value) -> Vec<(String, f64, f64)> {
         .iter()
         .map(|l| {
             let one = &l["sharp"]["one_bounce"];
-            (l["light"].as_str().unwrap().to_string(), one["p99"].as_f64().unwrap(), one["max"].as_f64().unwrap())
+            (
+                l["light"].as_str().unwrap().to_string(),
+                one["p99"].as_f64().unwrap(),
+                one["max"].as_f64().unwrap(),
+            )
         })
         .collect()
 }
 
 fn fit_report(dir: &Path, name: &str, lights: &str, materials: &str) -> Value {
     let p = dir.join(name);
-    ok(&["fit", "--lights", lights, "--materials", materials, "--m", "6", "--pairs", "2000", "--out", p.to_str().unwrap()]);
+    ok(&[
+        "fit",
+        "--lights",
+        lights,
+        "--materials",
+        materials,
+        "--m",
+        "6",
+        "--pairs",
+        "2000",
+        "--out",
+        p.to_str().unwrap(),
+    ]);
     inspect_json(&p)["report"].clone()
 }
 
@@ -347,18 +623,39 @@ fn fit_report(dir: &Path, name: &str, lights: &str, materials: &str) -> Value {
 fn results_do_not_depend_on_light_scale_or_material_order() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let plain = fit_report(d, "plain.sharp", &format!("{},F11", hard("d65.csv")), "colorchecker24");
-    let scaled = fit_report(d, "scaled.sharp", &format!("{},F11", hard("d65_x1e6.csv")), "colorchecker24");
-    let reversed = fit_report(d, "reversed.sharp", &format!("{},F11", hard("d65.csv")), &hard("colorchecker_reversed.csv"));
+    let plain = fit_report(
+        d,
+        "plain.sharp",
+        &format!("{},F11", hard("d65.csv")),
+        "colorchecker24",
+    );
+    let scaled = fit_report(
+        d,
+        "scaled.sharp",
+        &format!("{},F11", hard("d65_x1e6.csv")),
+        "colorchecker24",
+    );
+    let reversed = fit_report(
+        d,
+        "reversed.sharp",
+        &format!("{},F11", hard("d65.csv")),
+        &hard("colorchecker_reversed.csv"),
+    );
     let a = per_light_sharp(&plain);
     for (what, other) in [("D65 x 1e6", &scaled), ("reversed materials", &reversed)] {
         let b = per_light_sharp(other);
         assert_eq!(a.len(), b.len());
         for ((la, pa, ma), (lb, pb, mb)) in a.iter().zip(&b) {
             assert_eq!(la, lb);
-            assert!((pa - pb).abs() < 1e-6 && (ma - mb).abs() < 1e-6, "{what}: {la} p99/max {pa}/{ma} vs {pb}/{mb}");
+            assert!(
+                (pa - pb).abs() < 1e-6 && (ma - mb).abs() < 1e-6,
+                "{what}: {la} p99/max {pa}/{ma} vs {pb}/{mb}"
+            );
         }
-        let (ca, cb) = (plain["cond_t"].as_f64().unwrap(), other["cond_t"].as_f64().unwrap());
+        let (ca, cb) = (
+            plain["cond_t"].as_f64().unwrap(),
+            other["cond_t"].as_f64().unwrap(),
+        );
         assert!((ca - cb).abs() < 1e-6 * ca, "{what}: cond(T) {ca} vs {cb}");
     }
 }
@@ -367,7 +664,15 @@ fn results_do_not_depend_on_light_scale_or_material_order() {
 fn spectra_import_of_line_spectra_keeps_the_energy() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("hg.csv");
-    ok(&["spectra", "import", "--kind", "illuminant", "--out", out.to_str().unwrap(), &ingest("good/hg_lines_0.1nm.csv")]);
+    ok(&[
+        "spectra",
+        "import",
+        "--kind",
+        "illuminant",
+        "--out",
+        out.to_str().unwrap(),
+        &ingest("good/hg_lines_0.1nm.csv"),
+    ]);
     let text = std::fs::read_to_string(&out).unwrap();
     let sum: f64 = text
         .lines()
@@ -376,5 +681,9 @@ fn spectra_import_of_line_spectra_keeps_the_energy() {
         .map(|l| l.split(',').nth(1).unwrap().trim().parse::<f64>().unwrap())
         .sum();
     // 5 nm bins: energy = 5 x sum of bin means; the analytic line area is 1.30397209880325.
-    assert!((5.0 * sum - 1.303_972_098_8).abs() < 1e-6, "energy {}", 5.0 * sum);
+    assert!(
+        (5.0 * sum - 1.303_972_098_8).abs() < 1e-6,
+        "energy {}",
+        5.0 * sum
+    );
 }

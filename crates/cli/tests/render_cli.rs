@@ -5,16 +5,27 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn sharp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sharp")).args(args).output().expect("run sharp")
+    Command::new(env!("CARGO_BIN_EXE_sharp"))
+        .args(args)
+        .output()
+        .expect("run sharp")
 }
 
 fn ok(o: &Output) -> String {
-    assert!(o.status.success(), "sharp failed:\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "sharp failed:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 fn scene(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/scenes").join(name).to_string_lossy().into_owned()
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../config/scenes")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
 }
 
 fn s(p: &Path) -> &str {
@@ -40,21 +51,42 @@ fn render_writes_exr_and_png_for_every_carrier_and_a_de_map() {
     }
     let map = dir.path().join("de.png");
     let out = dir.path().join("rgb2.exr");
-    let mut args = vec!["render", &sc, "--carrier", "rgb", "--out", s(&out), "--reference", s(&reference), "--de-map", s(&map)];
+    let mut args = vec![
+        "render",
+        &sc,
+        "--carrier",
+        "rgb",
+        "--out",
+        s(&out),
+        "--reference",
+        s(&reference),
+        "--de-map",
+        s(&map),
+    ];
     args.extend(base);
     let stdout = ok(&sharp(&args));
     assert!(stdout.contains("dE00"), "{stdout}");
     let png = std::fs::read(&map).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     // RGB under illuminant A is visibly off the spectral reference on this box.
-    let median: f64 = stdout.split("median ").nth(1).unwrap().split(',').next().unwrap().parse().unwrap();
+    let median: f64 = stdout
+        .split("median ")
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!(median > 0.3, "rgb median dE00 {median}");
 }
 
 #[test]
 fn bench_json_has_the_agreed_shape() {
     let sc = scene("cornell_box.toml");
-    let stdout = ok(&sharp(&["bench", "render", &sc, "--spp", "1", "--size", "24x24", "--m", "4,6", "--json"]));
+    let stdout = ok(&sharp(&[
+        "bench", "render", &sc, "--spp", "1", "--size", "24x24", "--m", "4,6", "--json",
+    ]));
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["scene"], "cornell_box");
     assert_eq!(v["spp"], 1);
@@ -83,20 +115,60 @@ fn bench_json_has_the_agreed_shape() {
 fn render_with_a_fitted_bundle_and_coverage_warning() {
     let dir = tempfile::tempdir().unwrap();
     let bundle = dir.path().join("cc.sharp");
-    let fit = sharp(&["fit", "--lights", "D65,A,F2", "--materials", "colorchecker24", "--m", "6", "--out", s(&bundle)]);
+    let fit = sharp(&[
+        "fit",
+        "--lights",
+        "D65,A,F2",
+        "--materials",
+        "colorchecker24",
+        "--m",
+        "6",
+        "--out",
+        s(&bundle),
+    ]);
     if !fit.status.success() {
         panic!("sharp fit failed: {}", String::from_utf8_lossy(&fit.stderr));
     }
     let out = dir.path().join("box.exr");
     let sc = scene("cornell_box.toml");
-    let o = sharp(&["render", &sc, "--carrier", "sharp", "--bundle", s(&bundle), "--spp", "1", "--size", "16x16", "--out", s(&out)]);
+    let o = sharp(&[
+        "render",
+        &sc,
+        "--carrier",
+        "sharp",
+        "--bundle",
+        s(&bundle),
+        "--spp",
+        "1",
+        "--size",
+        "16x16",
+        "--out",
+        s(&out),
+    ]);
     ok(&o);
     let stderr = String::from_utf8_lossy(&o.stderr);
     // The ColorChecker fit has neither the measured lamp nor the box's wall spectra.
-    assert!(stderr.contains("did not include the light cornell-box-light"), "{stderr}");
-    assert!(stderr.contains("did not include 3 of the scene's 3 reflectances"), "{stderr}");
+    assert!(
+        stderr.contains("did not include the light cornell-box-light"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("did not include 3 of the scene's 3 reflectances"),
+        "{stderr}"
+    );
     assert!(out.exists());
-    let o = sharp(&["render", &sc, "--carrier", "sharp", "--bundle", s(&bundle), "--m", "8", "--out", s(&out)]);
+    let o = sharp(&[
+        "render",
+        &sc,
+        "--carrier",
+        "sharp",
+        "--bundle",
+        s(&bundle),
+        "--m",
+        "8",
+        "--out",
+        s(&out),
+    ]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("the bundle has m = 6, not 8"));
 }
@@ -115,27 +187,73 @@ fn bad_scene_files_fail_with_location_and_write_nothing() {
 
     // A material the OBJ uses but the scene does not define.
     let text = std::fs::read_to_string(scene("cornell_box.toml")).unwrap();
-    let text = text.replace("../../spectra/", &format!("{}/", PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../spectra").display()));
-    let missing = text.replace("[materials.red]\nreflectance = { set = \"cornell-box\", name = \"cornell-red\" }\n", "");
+    let text = text.replace(
+        "../../spectra/",
+        &format!(
+            "{}/",
+            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("../../spectra")
+                .display()
+        ),
+    );
+    let missing = text.replace(
+        "[materials.red]\nreflectance = { set = \"cornell-box\", name = \"cornell-red\" }\n",
+        "",
+    );
     let p = dir.path().join("missing.toml");
     std::fs::write(&p, missing).unwrap();
     let o = sharp(&["render", s(&p), "--carrier", "rgb", "--out", s(&out)]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("uses material 'red', which the scene does not define"), "{err}");
+    assert!(
+        err.contains("uses material 'red', which the scene does not define"),
+        "{err}"
+    );
 
     // An unknown spectrum name in a set.
     let wrong = text.replace("cornell-red", "cornell-blue");
     std::fs::write(&p, wrong).unwrap();
     let o = sharp(&["render", s(&p), "--carrier", "rgb", "--out", s(&out)]);
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("no spectrum 'cornell-blue' in 'cornell-box'"));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("no spectrum 'cornell-blue' in 'cornell-box'")
+    );
 
     // Not an EXR output; zero spp; bad size.
     let sc = scene("cornell_box.toml");
     let png = dir.path().join("o.png");
-    assert!(!sharp(&["render", &sc, "--carrier", "rgb", "--out", s(&png)]).status.success());
-    assert!(!sharp(&["render", &sc, "--carrier", "rgb", "--spp", "0", "--out", s(&out)]).status.success());
-    assert!(!sharp(&["render", &sc, "--carrier", "rgb", "--size", "0x5", "--out", s(&out)]).status.success());
+    assert!(
+        !sharp(&["render", &sc, "--carrier", "rgb", "--out", s(&png)])
+            .status
+            .success()
+    );
+    assert!(
+        !sharp(&[
+            "render",
+            &sc,
+            "--carrier",
+            "rgb",
+            "--spp",
+            "0",
+            "--out",
+            s(&out)
+        ])
+        .status
+        .success()
+    );
+    assert!(
+        !sharp(&[
+            "render",
+            &sc,
+            "--carrier",
+            "rgb",
+            "--size",
+            "0x5",
+            "--out",
+            s(&out)
+        ])
+        .status
+        .success()
+    );
     assert!(!out.exists() && !png.exists());
 }

@@ -11,9 +11,14 @@ use sharp_spectra::ingest::Format;
 use std::path::{Path, PathBuf};
 
 fn regressions(target: &str) -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/regressions").join(target);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fuzz/regressions")
+        .join(target);
     let mut files: Vec<PathBuf> = match std::fs::read_dir(&dir) {
-        Ok(rd) => rd.map(|e| e.unwrap().path()).filter(|p| p.is_file()).collect(),
+        Ok(rd) => rd
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.is_file())
+            .collect(),
         Err(_) => Vec::new(),
     };
     files.sort();
@@ -23,7 +28,10 @@ fn regressions(target: &str) -> Vec<PathBuf> {
 #[test]
 fn bundle_reader_regressions() {
     let files = regressions("bundle_reader");
-    assert!(!files.is_empty(), "fuzz/regressions/bundle_reader holds at least the grid-step overflow");
+    assert!(
+        !files.is_empty(),
+        "fuzz/regressions/bundle_reader holds at least the grid-step overflow"
+    );
     for f in files {
         println!("replaying {}", f.display());
         bundle_case::run(&std::fs::read(&f).unwrap());
@@ -32,7 +40,11 @@ fn bundle_reader_regressions() {
 
 #[test]
 fn text_parser_regressions() {
-    for (target, format, name) in [("csv_parser", Format::Csv, "fuzz.csv"), ("json_parser", Format::Json, "fuzz.json"), ("cgats_parser", Format::Cgats, "fuzz.cgats")] {
+    for (target, format, name) in [
+        ("csv_parser", Format::Csv, "fuzz.csv"),
+        ("json_parser", Format::Json, "fuzz.json"),
+        ("cgats_parser", Format::Cgats, "fuzz.cgats"),
+    ] {
         for f in regressions(target) {
             println!("replaying {}", f.display());
             text_common::run(&std::fs::read(&f).unwrap(), format, name);

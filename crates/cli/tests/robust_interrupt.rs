@@ -14,7 +14,14 @@ fn sharp() -> Command {
 }
 
 fn inspect_ok(path: &Path) -> bool {
-    sharp().arg("inspect").arg(path).stdout(Stdio::null()).stderr(Stdio::null()).status().unwrap().success()
+    sharp()
+        .arg("inspect")
+        .arg(path)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .unwrap()
+        .success()
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -33,7 +40,10 @@ fn interrupt(mut child: Child, delay: Duration, signal: Signal) -> bool {
             let _ = child.kill();
         }
         Signal::Int => {
-            let _ = Command::new("kill").arg("-INT").arg(child.id().to_string()).status();
+            let _ = Command::new("kill")
+                .arg("-INT")
+                .arg(child.id().to_string())
+                .status();
         }
     }
     let status = child.wait().unwrap();
@@ -86,7 +96,16 @@ fn a_killed_fit_leaves_the_previous_bundle_or_none() {
     let out = dir.path().join("scene.sharp");
     // The previous output: a small complete bundle.
     let st = sharp()
-        .args(["fit", "--lights", "D65", "--materials", "colorchecker24", "--m", "3", "--out"])
+        .args([
+            "fit",
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+            "--m",
+            "3",
+            "--out",
+        ])
         .arg(&out)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -106,14 +125,26 @@ fn a_killed_fit_leaves_the_previous_bundle_or_none() {
             interrupted += was_running as usize;
             let now = std::fs::read(&out).expect("the previous bundle must still be there");
             if was_running {
-                assert!(now == previous, "{signal:?} after {ms} ms changed the output while the fit was running");
+                assert!(
+                    now == previous,
+                    "{signal:?} after {ms} ms changed the output while the fit was running"
+                );
             }
-            assert!(inspect_ok(&out), "{signal:?} after {ms} ms: the output does not validate");
+            assert!(
+                inspect_ok(&out),
+                "{signal:?} after {ms} ms: the output does not validate"
+            );
             temps += leftovers(dir.path(), &["scene.sharp"], "scene.sharp");
         }
     }
-    println!("{interrupted} of {} runs interrupted mid-fit; {temps} hidden temporary files left", 2 * DELAYS_MS.len());
-    assert!(interrupted >= 6, "the fit finished too fast to be interrupted ({interrupted} interrupted runs)");
+    println!(
+        "{interrupted} of {} runs interrupted mid-fit; {temps} hidden temporary files left",
+        2 * DELAYS_MS.len()
+    );
+    assert!(
+        interrupted >= 6,
+        "the fit finished too fast to be interrupted ({interrupted} interrupted runs)"
+    );
 
     // No previous file: a kill leaves nothing (or, had it finished, a complete bundle).
     std::fs::remove_file(&out).unwrap();
@@ -121,7 +152,11 @@ fn a_killed_fit_leaves_the_previous_bundle_or_none() {
         let child = big_fit(&out).spawn().unwrap();
         let was_running = interrupt(child, Duration::from_millis(ms), Signal::Kill);
         if was_running {
-            assert!(!out.exists(), "a fit killed after {ms} ms left {}", out.display());
+            assert!(
+                !out.exists(),
+                "a fit killed after {ms} ms left {}",
+                out.display()
+            );
         } else {
             assert!(inspect_ok(&out));
         }
@@ -133,7 +168,18 @@ fn a_killed_convert_leaves_the_previous_table_or_none() {
     let dir = tempfile::tempdir().unwrap();
     let bundle = dir.path().join("b.sharp");
     let st = sharp()
-        .args(["fit", "--lights", "D65,F11", "--materials", "colorchecker24", "--m", "6", "--pairs", "500", "--out"])
+        .args([
+            "fit",
+            "--lights",
+            "D65,F11",
+            "--materials",
+            "colorchecker24",
+            "--m",
+            "6",
+            "--pairs",
+            "500",
+            "--out",
+        ])
         .arg(&bundle)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -143,7 +189,10 @@ fn a_killed_convert_leaves_the_previous_table_or_none() {
     let table: PathBuf = dir.path().join("table.json");
     let convert = |what: &str| {
         let mut c = sharp();
-        c.arg("convert").arg(&bundle).args(["--materials", what, "--lights", "D65", "F11", "--out"]).arg(&table);
+        c.arg("convert")
+            .arg(&bundle)
+            .args(["--materials", what, "--lights", "D65", "F11", "--out"])
+            .arg(&table);
         c.stdout(Stdio::null()).stderr(Stdio::null());
         c
     };
@@ -159,15 +208,22 @@ fn a_killed_convert_leaves_the_previous_table_or_none() {
             interrupted += was_running as usize;
             let now = std::fs::read(&table).expect("the previous table must still be there");
             if was_running {
-                assert!(now == previous, "{signal:?} after {ms} ms changed the table while convert ran");
+                assert!(
+                    now == previous,
+                    "{signal:?} after {ms} ms changed the table while convert ran"
+                );
             }
             // Whatever is there is a complete JSON document.
-            serde_json::from_slice::<serde_json::Value>(&now).unwrap_or_else(|e| panic!("{signal:?} after {ms} ms: partial table ({e})"));
+            serde_json::from_slice::<serde_json::Value>(&now)
+                .unwrap_or_else(|e| panic!("{signal:?} after {ms} ms: partial table ({e})"));
             leftovers(dir.path(), &["b.sharp", "table.json"], "table.json");
         }
     }
     println!("{interrupted} of 14 convert runs interrupted");
-    assert!(interrupted >= 2, "convert finished too fast to be interrupted");
+    assert!(
+        interrupted >= 2,
+        "convert finished too fast to be interrupted"
+    );
 }
 
 /// A fit of about a second, killed at moments spread around its own end, so that some kills
@@ -179,14 +235,35 @@ fn a_fit_killed_around_its_write_leaves_a_complete_bundle() {
     let out = dir.path().join("scene.sharp");
     let medium = |out: &Path| {
         let mut c = sharp();
-        c.args(["fit", "--lights", "D65,F11,LED-RGB1", "--materials", "colorchecker24", "--m", "6", "--pairs", "2000", "--out"]).arg(out);
+        c.args([
+            "fit",
+            "--lights",
+            "D65,F11,LED-RGB1",
+            "--materials",
+            "colorchecker24",
+            "--m",
+            "6",
+            "--pairs",
+            "2000",
+            "--out",
+        ])
+        .arg(out);
         c.stdout(Stdio::null()).stderr(Stdio::null());
         c
     };
     assert!(medium(&out).status().unwrap().success());
     let new_bundle = std::fs::read(&out).unwrap();
     let st = sharp()
-        .args(["fit", "--lights", "D65", "--materials", "colorchecker24", "--m", "3", "--out"])
+        .args([
+            "fit",
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+            "--m",
+            "3",
+            "--out",
+        ])
         .arg(&out)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -195,23 +272,40 @@ fn a_fit_killed_around_its_write_leaves_a_complete_bundle() {
     assert!(st.success());
     let previous = std::fs::read(&out).unwrap();
     let t0 = Instant::now();
-    assert!(medium(&dir.path().join("t.sharp")).status().unwrap().success());
+    assert!(
+        medium(&dir.path().join("t.sharp"))
+            .status()
+            .unwrap()
+            .success()
+    );
     let took = t0.elapsed();
     std::fs::remove_file(dir.path().join("t.sharp")).unwrap();
     let (mut kept, mut replaced) = (0, 0);
-    for (i, f) in [0.6, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.7, 2.0, 3.0].iter().enumerate() {
+    for (i, f) in [0.6, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.7, 2.0, 3.0]
+        .iter()
+        .enumerate()
+    {
         std::fs::write(&out, &previous).unwrap();
-        let signal = if i % 2 == 0 { Signal::Kill } else { Signal::Int };
+        let signal = if i % 2 == 0 {
+            Signal::Kill
+        } else {
+            Signal::Int
+        };
         interrupt(medium(&out).spawn().unwrap(), took.mul_f64(*f), signal);
         let now = std::fs::read(&out).expect("an output must be there");
         if now == previous {
             kept += 1;
         } else {
-            assert!(now == new_bundle, "{signal:?} at {f} x {took:?}: the output is neither the previous nor the complete new bundle");
+            assert!(
+                now == new_bundle,
+                "{signal:?} at {f} x {took:?}: the output is neither the previous nor the complete new bundle"
+            );
             replaced += 1;
         }
         assert!(inspect_ok(&out));
         leftovers(dir.path(), &["scene.sharp"], "scene.sharp");
     }
-    println!("fit of {took:?} killed around its end: {kept} kept the previous bundle, {replaced} had completed");
+    println!(
+        "fit of {took:?} killed around its end: {kept} kept the previous bundle, {replaced} had completed"
+    );
 }

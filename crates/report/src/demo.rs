@@ -3,23 +3,23 @@
 //! colour carrier on the same paths, measures cost and per-pixel CIEDE2000 against the full
 //! spectral render, and writes bundles, images, `report.json`, `report.html` and the plot.
 
-use crate::fit_scene::{fit_scene, SceneFit};
+use crate::fit_scene::{SceneFit, fit_scene};
 use crate::model::{DeStats, DemoReport, LightSection, Row};
 use crate::published::published_for;
-use crate::{html, plot, DemoError};
+use crate::{DemoError, html, plot};
 use indicatif::{ProgressBar, ProgressStyle};
 use sharp_basis::{ErrorStats, Solver};
-use sharp_colour::{cat_matrix, Cat, Observer, RgbSpace, Xyz};
+use sharp_colour::{Cat, Observer, RgbSpace, Xyz, cat_matrix};
 use sharp_spectra::Grid;
-use sharp_trace::bench::{bench_render, BenchCase};
-use sharp_trace::compare::{delta_e_2000_map, reference_white, DeStats as TraceStats};
+use sharp_trace::bench::{BenchCase, bench_render};
+use sharp_trace::compare::{DeStats as TraceStats, delta_e_2000_map, reference_white};
 use sharp_trace::de_map::{de_map_png, nice_scale};
-use sharp_trace::dispatch::{render_carrier, CarrierChoice};
+use sharp_trace::dispatch::{CarrierChoice, render_carrier};
 use sharp_trace::image_out::{exr_bytes, png_bytes_srgb, xyz_to_rgb_image};
 use sharp_trace::integrator::PathSettings;
 use sharp_trace::job::basis_from_bundle;
 use sharp_trace::render::{RenderSettings, XyzImage};
-use sharp_trace::scene_file::{load_scene, LoadOptions};
+use sharp_trace::scene_file::{LoadOptions, load_scene};
 use sharp_trace::setup::carrier_inputs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -80,20 +80,34 @@ pub fn default_scene() -> PathBuf {
     if relative.exists() {
         return relative.to_path_buf();
     }
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(relative)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(relative)
 }
 
 fn stats_of(e: &ErrorStats) -> DeStats {
-    DeStats { median: e.median, p99: e.p99, max: e.max }
+    DeStats {
+        median: e.median,
+        p99: e.p99,
+        max: e.max,
+    }
 }
 
 fn trace_stats(s: TraceStats) -> DeStats {
-    DeStats { median: s.median, p99: s.p99, max: s.max }
+    DeStats {
+        median: s.median,
+        p99: s.p99,
+        max: s.max,
+    }
 }
 
 /// Per-pixel dE00 with Lab after Bradford adaptation from the scene light's white to D65.
 fn d65_adapted_de(reference: &XyzImage, test: &XyzImage, light_white: Xyz) -> Vec<Option<f64>> {
-    let d65 = Xyz::new(0.95047 * light_white.y, light_white.y, 1.08883 * light_white.y);
+    let d65 = Xyz::new(
+        0.95047 * light_white.y,
+        light_white.y,
+        1.08883 * light_white.y,
+    );
     let cat = cat_matrix(Cat::Bradford, light_white, d65);
     let adapt = |px: &[[f32; 3]]| -> Vec<[f32; 3]> {
         px.iter()
@@ -132,15 +146,25 @@ fn new_row(light: &str, representation: &str, m: Option<usize>) -> Row {
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<(), DemoError> {
-    sharp_bundle::write_atomic(path, bytes).map_err(|e| DemoError(format!("{}: {e}", path.display())))
+    sharp_bundle::write_atomic(path, bytes)
+        .map_err(|e| DemoError(format!("{}: {e}", path.display())))
 }
 
 /// Runs the demo into `out_dir` and returns what it measured (also written as report.json).
-pub fn run_demo(out_dir: &Path, scene: &Path, plan: &DemoPlan, quick: bool) -> Result<DemoReport, DemoError> {
+pub fn run_demo(
+    out_dir: &Path,
+    scene: &Path,
+    plan: &DemoPlan,
+    quick: bool,
+) -> Result<DemoReport, DemoError> {
     let started = Instant::now();
     for sub in ["bundles", "renders", "maps"] {
-        std::fs::create_dir_all(out_dir.join(sub))
-            .map_err(|e| DemoError(format!("{}: cannot create directory: {e}", out_dir.join(sub).display())))?;
+        std::fs::create_dir_all(out_dir.join(sub)).map_err(|e| {
+            DemoError(format!(
+                "{}: cannot create directory: {e}",
+                out_dir.join(sub).display()
+            ))
+        })?;
     }
     let grid = Grid::default();
     let observer = Observer::cie1931_2(&grid);
@@ -150,7 +174,10 @@ pub fn run_demo(out_dir: &Path, scene: &Path, plan: &DemoPlan, quick: bool) -> R
         height: plan.size.1,
         spp: plan.spp,
         seed: 1,
-        path: PathSettings { max_depth: plan.max_depth, ..PathSettings::default() },
+        path: PathSettings {
+            max_depth: plan.max_depth,
+            ..PathSettings::default()
+        },
         progress: false,
     };
     let fits_per_light = plan.sharp_m.len() + plan.drew_finlayson_m.len();
@@ -165,21 +192,46 @@ pub fn run_demo(out_dir: &Path, scene: &Path, plan: &DemoPlan, quick: bool) -> R
     let mut notes = Vec::new();
     let mut scene_name = String::new();
     for light in &plan.lights {
-        let opts = LoadOptions { grid, light: Some(light.clone()), observer: observer.name.clone() };
+        let opts = LoadOptions {
+            grid,
+            light: Some(light.clone()),
+            observer: observer.name.clone(),
+        };
         let loaded = load_scene(scene, &opts).map_err(|e| DemoError(e.to_string()))?;
         scene_name = loaded.name.clone();
-        let label = if light == "mix" { "mix".to_string() } else { light.to_uppercase() };
-        let mut cases = vec![Case { row: new_row(&label, "rgb", None), choice: CarrierChoice::Rgb, basis: None }];
+        let label = if light == "mix" {
+            "mix".to_string()
+        } else {
+            light.to_uppercase()
+        };
+        let mut cases = vec![Case {
+            row: new_row(&label, "rgb", None),
+            choice: CarrierChoice::Rgb,
+            basis: None,
+        }];
         let fits = plan
             .sharp_m
             .iter()
             .map(|&m| ("sharp", m, Solver::Reduced))
-            .chain(plan.drew_finlayson_m.iter().map(|&m| ("drew-finlayson", m, Solver::DrewFinlayson)));
+            .chain(
+                plan.drew_finlayson_m
+                    .iter()
+                    .map(|&m| ("drew-finlayson", m, Solver::DrewFinlayson)),
+            );
         for (representation, m, solver) in fits {
             bar.set_message(format!("{label}: fitting {representation} m = {m}"));
             let fit = fit_scene(&loaded, &observer, m, solver, plan.two_bounce_pairs)?;
-            let file = format!("bundles/{light}_{}{m}.sharp", if solver == Solver::Reduced { "m" } else { "df_m" });
-            fit.bundle.write_atomic(&out_dir.join(&file)).map_err(|e| DemoError(e.to_string()))?;
+            let file = format!(
+                "bundles/{light}_{}{m}.sharp",
+                if solver == Solver::Reduced {
+                    "m"
+                } else {
+                    "df_m"
+                }
+            );
+            fit.bundle
+                .write_atomic(&out_dir.join(&file))
+                .map_err(|e| DemoError(e.to_string()))?;
             bundles.push(file);
             let mut row = new_row(&label, representation, Some(m));
             row.cond_t = Some(fit.outcome.cond_t);
@@ -198,40 +250,77 @@ pub fn run_demo(out_dir: &Path, scene: &Path, plan: &DemoPlan, quick: bool) -> R
                     let mut p = new_row(&label, "pca", Some(m));
                     p.pairs_one_bounce = Some(stats_of(&pca.one_bounce));
                     p.pairs_two_bounce = pca.two_bounce.as_ref().map(stats_of);
-                    cases.push(Case { row: p, choice: CarrierChoice::Rgb, basis: None });
+                    cases.push(Case {
+                        row: p,
+                        choice: CarrierChoice::Rgb,
+                        basis: None,
+                    });
                 }
             }
-            cases.push(Case { row, choice: CarrierChoice::Sharp(m), basis: Some(fit) });
+            cases.push(Case {
+                row,
+                choice: CarrierChoice::Sharp(m),
+                basis: Some(fit),
+            });
             bar.inc(1);
         }
         // Rendered cases: RGB, every fitted basis, spectral (the reference), hero.
-        let plain = carrier_inputs(&loaded, &grid, &observer, &space, None).map_err(|e| DemoError(e.to_string()))?;
-        let mut bench_cases = vec![BenchCase { choice: CarrierChoice::Rgb, inputs: plain.clone() }];
+        let plain = carrier_inputs(&loaded, &grid, &observer, &space, None)
+            .map_err(|e| DemoError(e.to_string()))?;
+        let mut bench_cases = vec![BenchCase {
+            choice: CarrierChoice::Rgb,
+            inputs: plain.clone(),
+        }];
         let mut bench_index = vec![Some(0)];
         for case in cases.iter().skip(1) {
             match &case.basis {
                 Some(fit) => {
                     let b = basis_from_bundle(&fit.bundle);
-                    let inputs = carrier_inputs(&loaded, &grid, &observer, &space, Some(&b)).map_err(|e| DemoError(e.to_string()))?;
+                    let inputs = carrier_inputs(&loaded, &grid, &observer, &space, Some(&b))
+                        .map_err(|e| DemoError(e.to_string()))?;
                     bench_index.push(Some(bench_cases.len()));
-                    bench_cases.push(BenchCase { choice: case.choice, inputs });
+                    bench_cases.push(BenchCase {
+                        choice: case.choice,
+                        inputs,
+                    });
                 }
                 None => bench_index.push(None),
             }
         }
         let spectral_at = bench_cases.len();
-        bench_cases.push(BenchCase { choice: CarrierChoice::Spectral, inputs: plain.clone() });
-        bench_cases.push(BenchCase { choice: CarrierChoice::Hero, inputs: plain.clone() });
-        cases.push(Case { row: new_row(&label, "spectral", Some(grid.len())), choice: CarrierChoice::Spectral, basis: None });
+        bench_cases.push(BenchCase {
+            choice: CarrierChoice::Spectral,
+            inputs: plain.clone(),
+        });
+        bench_cases.push(BenchCase {
+            choice: CarrierChoice::Hero,
+            inputs: plain.clone(),
+        });
+        cases.push(Case {
+            row: new_row(&label, "spectral", Some(grid.len())),
+            choice: CarrierChoice::Spectral,
+            basis: None,
+        });
         bench_index.push(Some(spectral_at));
         let light_xyz = observer.light_to_xyz(&loaded.light.values).to_array();
-        let report = bench_render(&loaded.name, &loaded.scene, &bench_cases, &settings, plan.repeats, light_xyz, |l, _| {
-            bar.set_message(format!("{label}: rendered {l}"));
-            bar.inc(1);
-        })
+        let report = bench_render(
+            &loaded.name,
+            &loaded.scene,
+            &bench_cases,
+            &settings,
+            plan.repeats,
+            light_xyz,
+            |l, _| {
+                bar.set_message(format!("{label}: rendered {l}"));
+                bar.inc(1);
+            },
+        )
         .map_err(|e| DemoError(e.to_string()))?;
         let rgb_seconds = report.carriers[0].seconds;
-        let reference = report.carriers[spectral_at].image.clone().ok_or_else(|| DemoError("no spectral image".into()))?;
+        let reference = report.carriers[spectral_at]
+            .image
+            .clone()
+            .ok_or_else(|| DemoError("no spectral image".into()))?;
         let white = reference_white(&reference, light_xyz);
 
         // Hero wavelengths at equal time: as many samples as fit in the time of sharp at the
@@ -244,10 +333,19 @@ pub fn run_demo(out_dir: &Path, scene: &Path, plan: &DemoPlan, quick: bool) -> R
             .map(|(_, r)| r.seconds)
             .last()
             .unwrap_or(rgb_seconds);
-        let hero_spp = ((plan.spp as f64 * target / report.carriers[hero_at].seconds).round() as u32).max(1);
+        let hero_spp =
+            ((plan.spp as f64 * target / report.carriers[hero_at].seconds).round() as u32).max(1);
         bar.set_message(format!("{label}: hero at equal time ({hero_spp} spp)"));
-        let hero = render_carrier(CarrierChoice::Hero, &loaded.scene, &plain, &RenderSettings { spp: hero_spp, ..settings.clone() })
-            .map_err(|e| DemoError(e.to_string()))?;
+        let hero = render_carrier(
+            CarrierChoice::Hero,
+            &loaded.scene,
+            &plain,
+            &RenderSettings {
+                spp: hero_spp,
+                ..settings.clone()
+            },
+        )
+        .map_err(|e| DemoError(e.to_string()))?;
         bar.inc(1);
         let mut hero_row = new_row(&label, "hero", None);
         hero_row.spp = Some(hero_spp);
@@ -262,10 +360,19 @@ pub fn run_demo(out_dir: &Path, scene: &Path, plan: &DemoPlan, quick: bool) -> R
                     row.seconds = Some(r.seconds);
                     row.relative_cost = Some(r.seconds / rgb_seconds);
                     row.spp = Some(plan.spp);
-                    let image = r.image.clone().ok_or_else(|| DemoError("a render kept no image".into()))?;
+                    let image = r
+                        .image
+                        .clone()
+                        .ok_or_else(|| DemoError("a render kept no image".into()))?;
                     images.push((row, image));
                 }
-                None => images.push((row, XyzImage { pixels: Vec::new(), ..reference.clone() })),
+                None => images.push((
+                    row,
+                    XyzImage {
+                        pixels: Vec::new(),
+                        ..reference.clone()
+                    },
+                )),
             }
         }
         images.push((hero_row, hero.image));
@@ -275,16 +382,25 @@ pub fn run_demo(out_dir: &Path, scene: &Path, plan: &DemoPlan, quick: bool) -> R
                 let de = d65_adapted_de(&reference, &image, white);
                 row.de00 = Some(trace_stats(TraceStats::of(&de)));
                 let stem = match row.m {
-                    Some(m) if row.representation != "spectral" => format!("{light}_{}_m{m}", row.representation),
+                    Some(m) if row.representation != "spectral" => {
+                        format!("{light}_{}_m{m}", row.representation)
+                    }
                     _ => format!("{light}_{}", row.representation),
                 };
                 let (rgb, _) = xyz_to_rgb_image(&image, &space);
-                write(&out_dir.join(format!("renders/{stem}.exr")), &exr_bytes(&rgb).map_err(|e| DemoError(e.to_string()))?)?;
-                write(&out_dir.join(format!("renders/{stem}.png")), &png_bytes_srgb(&rgb, 0.0).map_err(|e| DemoError(e.to_string()))?)?;
+                write(
+                    &out_dir.join(format!("renders/{stem}.exr")),
+                    &exr_bytes(&rgb).map_err(|e| DemoError(e.to_string()))?,
+                )?;
+                write(
+                    &out_dir.join(format!("renders/{stem}.png")),
+                    &png_bytes_srgb(&rgb, 0.0).map_err(|e| DemoError(e.to_string()))?,
+                )?;
                 row.image = Some(format!("renders/{stem}.png"));
                 if row.representation != "spectral" {
                     let scale = nice_scale(row.de00.map_or(1.0, |d| d.p99).max(0.5));
-                    let png = de_map_png(image.width, image.height, &de, scale).map_err(|e| DemoError(e.to_string()))?;
+                    let png = de_map_png(image.width, image.height, &de, scale)
+                        .map_err(|e| DemoError(e.to_string()))?;
                     write(&out_dir.join(format!("maps/{stem}.png")), &png)?;
                     row.de_map = Some(format!("maps/{stem}.png"));
                 }
@@ -316,10 +432,18 @@ pub fn run_demo(out_dir: &Path, scene: &Path, plan: &DemoPlan, quick: bool) -> R
         seconds_total: 0.0,
         notes,
     };
-    plot::write_plot(&report, &out_dir.join("plot.svg"), &out_dir.join("plot.png")).map_err(|e| DemoError(e.to_string()))?;
+    plot::write_plot(
+        &report,
+        &out_dir.join("plot.svg"),
+        &out_dir.join("plot.png"),
+    )
+    .map_err(|e| DemoError(e.to_string()))?;
     report.seconds_total = started.elapsed().as_secs_f64();
     let json = serde_json::to_string_pretty(&report).map_err(|e| DemoError(e.to_string()))?;
     write(&out_dir.join("report.json"), format!("{json}\n").as_bytes())?;
-    write(&out_dir.join("report.html"), html::report_html(&report).as_bytes())?;
+    write(
+        &out_dir.join("report.html"),
+        html::report_html(&report).as_bytes(),
+    )?;
     Ok(report)
 }

@@ -3,9 +3,9 @@
 //! evaluated, and written as a `.sharp` bundle.
 
 use crate::DemoError;
-use sharp_basis::evaluate::{evaluate, Baseline, EvalOptions, LabReference};
+use sharp_basis::evaluate::{Baseline, EvalOptions, LabReference, evaluate};
 use sharp_basis::pairs::two_bounce_pairs;
-use sharp_basis::{fit_basis, FitOptions, FitOutcome, FitReport, InputFile, LightErrors, Solver};
+use sharp_basis::{FitOptions, FitOutcome, FitReport, InputFile, LightErrors, Solver, fit_basis};
 use sharp_bundle::{Bundle, BundleOptions};
 use sharp_colour::Observer;
 use sharp_spectra::{SampledSpectrum, SpectrumKind, SpectrumSet};
@@ -15,10 +15,16 @@ use sharp_trace::scene_file::LoadedScene;
 pub fn scene_sets(loaded: &LoadedScene) -> (SpectrumSet, SpectrumSet) {
     let grid = loaded.scene_grid;
     let mut lights = SpectrumSet::new(grid, SpectrumKind::Illuminant);
-    lights.spectra.push(SampledSpectrum::new(loaded.light.name.clone(), grid, loaded.light.values.clone()));
+    lights.spectra.push(SampledSpectrum::new(
+        loaded.light.name.clone(),
+        grid,
+        loaded.light.values.clone(),
+    ));
     let mut materials = SpectrumSet::new(grid, SpectrumKind::Reflectance);
     for s in &loaded.base_reflectances {
-        materials.spectra.push(SampledSpectrum::new(s.name.clone(), grid, s.values.clone()));
+        materials
+            .spectra
+            .push(SampledSpectrum::new(s.name.clone(), grid, s.values.clone()));
     }
     (lights, materials)
 }
@@ -48,19 +54,38 @@ pub struct SceneFit {
 
 /// Fits `m` coefficients with `solver` for the scene's light and materials, evaluates it
 /// (`pairs` two-bounce pairs, Lab after Bradford adaptation to D65) and builds its bundle.
-pub fn fit_scene(loaded: &LoadedScene, observer: &Observer, m: usize, solver: Solver, pairs: usize) -> Result<SceneFit, DemoError> {
+pub fn fit_scene(
+    loaded: &LoadedScene,
+    observer: &Observer,
+    m: usize,
+    solver: Solver,
+    pairs: usize,
+) -> Result<SceneFit, DemoError> {
     let (lights, materials) = scene_sets(loaded);
-    let fit_opts = FitOptions { solver, ..FitOptions::default() };
-    let outcome = fit_basis(&lights, &materials, m, &fit_opts)
-        .map_err(|e| DemoError(format!("fitting m = {m} ({}) under {}: {e}", solver.name(), loaded.light.name)))?;
+    let fit_opts = FitOptions {
+        solver,
+        ..FitOptions::default()
+    };
+    let outcome = fit_basis(&lights, &materials, m, &fit_opts).map_err(|e| {
+        DemoError(format!(
+            "fitting m = {m} ({}) under {}: {e}",
+            solver.name(),
+            loaded.light.name
+        ))
+    })?;
     let eval_opts = EvalOptions {
         lab_reference: LabReference::D65Adapted,
         two_bounce_pairs: pairs,
         baselines: vec![Baseline::Rgb, Baseline::Pca],
         ..EvalOptions::default()
     };
-    let errors = evaluate(&outcome.basis, &lights, &materials, observer, &eval_opts)
-        .map_err(|e| DemoError(format!("evaluating m = {m} under {}: {e}", loaded.light.name)))?;
+    let errors =
+        evaluate(&outcome.basis, &lights, &materials, observer, &eval_opts).map_err(|e| {
+            DemoError(format!(
+                "evaluating m = {m} under {}: {e}",
+                loaded.light.name
+            ))
+        })?;
     let report = FitReport {
         solver: solver.name().to_string(),
         m,
@@ -75,8 +100,14 @@ pub fn fit_scene(loaded: &LoadedScene, observer: &Observer, m: usize, solver: So
         cost: outcome.cost,
         seconds: None,
         inputs: vec![
-            InputFile { path: format!("scene:{} light", loaded.name), sha256: sha256_of(&lights) },
-            InputFile { path: format!("scene:{} reflectances", loaded.name), sha256: sha256_of(&materials) },
+            InputFile {
+                path: format!("scene:{} light", loaded.name),
+                sha256: sha256_of(&lights),
+            },
+            InputFile {
+                path: format!("scene:{} reflectances", loaded.name),
+                sha256: sha256_of(&materials),
+            },
         ],
         auto_m: None,
         notes: outcome.notes.clone(),
@@ -86,7 +117,23 @@ pub fn fit_scene(loaded: &LoadedScene, observer: &Observer, m: usize, solver: So
         two_bounce_pairs: two_bounce_pairs(materials.len(), pairs, eval_opts.pair_seed),
         ..BundleOptions::default()
     };
-    let bundle = Bundle::from_fit(&outcome.basis, &lights, &materials, observer, report, &bundle_opts)
-        .map_err(|e| DemoError(format!("building the bundle for m = {m} under {}: {e}", loaded.light.name)))?;
-    Ok(SceneFit { outcome, errors, bundle })
+    let bundle = Bundle::from_fit(
+        &outcome.basis,
+        &lights,
+        &materials,
+        observer,
+        report,
+        &bundle_opts,
+    )
+    .map_err(|e| {
+        DemoError(format!(
+            "building the bundle for m = {m} under {}: {e}",
+            loaded.light.name
+        ))
+    })?;
+    Ok(SceneFit {
+        outcome,
+        errors,
+        bundle,
+    })
 }

@@ -5,7 +5,10 @@ use crate::model::{DeStats, DemoReport, LightSection, Row};
 use std::fmt::Write;
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 fn num(v: Option<f64>, digits: usize) -> String {
@@ -28,7 +31,10 @@ fn label(row: &Row) -> String {
         ("pca", Some(m)) => format!("PCA {m}x{m} (Peercy)"),
         ("drew-finlayson", Some(m)) => format!("Drew-Finlayson m = {m}"),
         ("sharp", Some(m)) => format!("sharp m = {m}"),
-        ("hero", _) => format!("hero wavelengths (4), equal time, {} spp", row.spp.unwrap_or(0)),
+        ("hero", _) => format!(
+            "hero wavelengths (4), equal time, {} spp",
+            row.spp.unwrap_or(0)
+        ),
         ("spectral", Some(n)) => format!("full spectral ({n} samples)"),
         (r, _) => r.to_string(),
     }
@@ -99,19 +105,38 @@ pub fn report_html(report: &DemoReport) -> String {
         report.max_depth,
         escape(&report.lab_reference),
         report.seconds_total,
-        if report.quick { " (quick run: fewer samples, smaller images)" } else { "" }
+        if report.quick {
+            " (quick run: fewer samples, smaller images)"
+        } else {
+            ""
+        }
     );
-    let _ = writeln!(out, "<div class=\"plot\"><img src=\"{}\" alt=\"p99 dE00 against relative cost\"></div>", escape(&report.plot_png));
+    let _ = writeln!(
+        out,
+        "<div class=\"plot\"><img src=\"{}\" alt=\"p99 dE00 against relative cost\"></div>",
+        escape(&report.plot_png)
+    );
     for section in &report.lights {
         let _ = writeln!(out, "<h2>Light {}</h2>", escape(&section.light));
         table(section, &mut out);
         let _ = writeln!(out, "<h3>Renders</h3><div class=\"row\">");
         for row in section.rows.iter().filter(|r| r.image.is_some()) {
-            figure(row.image.as_deref().unwrap_or_default(), &label(row), &mut out);
+            figure(
+                row.image.as_deref().unwrap_or_default(),
+                &label(row),
+                &mut out,
+            );
         }
-        let _ = writeln!(out, "</div><h3>dE00 maps against full spectral</h3><div class=\"row\">");
+        let _ = writeln!(
+            out,
+            "</div><h3>dE00 maps against full spectral</h3><div class=\"row\">"
+        );
         for row in section.rows.iter().filter(|r| r.de_map.is_some()) {
-            figure(row.de_map.as_deref().unwrap_or_default(), &label(row), &mut out);
+            figure(
+                row.de_map.as_deref().unwrap_or_default(),
+                &label(row),
+                &mut out,
+            );
         }
         let _ = writeln!(out, "</div>");
     }
@@ -125,7 +150,12 @@ pub fn report_html(report: &DemoReport) -> String {
     let _ = writeln!(
         out,
         "<p>Every number on this page is in <a href=\"report.json\">report.json</a>. Bundles: {}.</p>",
-        report.bundles.iter().map(|b| format!("<a href=\"{0}\">{0}</a>", escape(b))).collect::<Vec<_>>().join(", ")
+        report
+            .bundles
+            .iter()
+            .map(|b| format!("<a href=\"{0}\">{0}</a>", escape(b)))
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     // Marks the page once every image has loaded (or failed), so a headless browser test can
     // read the outcome from the DOM.

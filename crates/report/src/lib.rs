@@ -12,7 +12,7 @@ pub mod model;
 pub mod plot;
 pub mod published;
 
-pub use demo::{default_scene, run_demo, DemoPlan};
+pub use demo::{DemoPlan, default_scene, run_demo};
 pub use model::{DeStats, DemoReport, LightSection, Published, Row};
 
 /// Why the demo stopped: a sentence naming the step and what went wrong.

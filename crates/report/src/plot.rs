@@ -31,8 +31,12 @@ fn register_font() {
 /// Lowest p99 the log axis shows.
 const Y_FLOOR: f64 = 0.01;
 
-const COLOURS: [RGBColor; 4] =
-    [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
+const COLOURS: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+];
 
 fn point(row: &Row) -> Option<(f64, f64)> {
     let cost = row.relative_cost?;
@@ -41,13 +45,19 @@ fn point(row: &Row) -> Option<(f64, f64)> {
     (cost.is_finite() && p99.is_finite()).then_some((cost, p99.max(Y_FLOOR)))
 }
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, report: &DemoReport) -> Result<(), String>
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    report: &DemoReport,
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let all: Vec<(f64, f64)> =
-        report.lights.iter().flat_map(|l| l.rows.iter().filter_map(point)).collect();
+    let all: Vec<(f64, f64)> = report
+        .lights
+        .iter()
+        .flat_map(|l| l.rows.iter().filter_map(point))
+        .collect();
     let x_max = all.iter().map(|p| p.0).fold(1.5, f64::max) * 1.1;
     let y_max = all.iter().map(|p| p.1).fold(1.0, f64::max) * 1.5;
     let mut chart = ChartBuilder::on(&root)
@@ -61,7 +71,13 @@ where
         .configure_mesh()
         .x_desc("render time relative to RGB")
         .y_desc("p99 dE00 vs full spectral (log)")
-        .y_label_formatter(&|v| if *v >= 1.0 { format!("{v:.0}") } else { format!("{v}") })
+        .y_label_formatter(&|v| {
+            if *v >= 1.0 {
+                format!("{v:.0}")
+            } else {
+                format!("{v}")
+            }
+        })
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(|e| e.to_string())?;
@@ -78,8 +94,15 @@ where
         chart
             .draw_series(LineSeries::new(line.clone(), colour.stroke_width(2)))
             .map_err(|e| e.to_string())?
-            .label(format!("sharp m = {}..{} under {}", sharp.first().map_or(0, |s| s.0), sharp.last().map_or(0, |s| s.0), light.light))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            .label(format!(
+                "sharp m = {}..{} under {}",
+                sharp.first().map_or(0, |s| s.0),
+                sharp.last().map_or(0, |s| s.0),
+                light.light
+            ))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
         chart
             .draw_series(sharp.iter().map(|(m, p)| {
                 EmptyElement::at(*p)
@@ -98,7 +121,9 @@ where
             let text = Text::new(label.to_string(), (7, 2), ("sans-serif", 11));
             let result = match label {
                 "RGB" => chart.draw_series(std::iter::once(
-                    EmptyElement::at(p) + Rectangle::new([(-5, -5), (5, 5)], colour.filled()) + text,
+                    EmptyElement::at(p)
+                        + Rectangle::new([(-5, -5), (5, 5)], colour.filled())
+                        + text,
                 )),
                 "spectral" => chart.draw_series(std::iter::once(
                     EmptyElement::at(p) + Cross::new((0, 0), 6, colour.stroke_width(2)) + text,
@@ -125,8 +150,15 @@ where
 /// Writes the plot as SVG (`svg`) and PNG (`png`), 900 x 560 pixels.
 pub fn write_plot(report: &DemoReport, svg: &Path, png: &Path) -> Result<(), PlotError> {
     register_font();
-    let err = |p: &Path, message: String| PlotError { path: p.display().to_string(), message };
+    let err = |p: &Path, message: String| PlotError {
+        path: p.display().to_string(),
+        message,
+    };
     draw(SVGBackend::new(svg, (900, 560)).into_drawing_area(), report).map_err(|m| err(svg, m))?;
-    draw(BitMapBackend::new(png, (900, 560)).into_drawing_area(), report).map_err(|m| err(png, m))?;
+    draw(
+        BitMapBackend::new(png, (900, 560)).into_drawing_area(),
+        report,
+    )
+    .map_err(|m| err(png, m))?;
     Ok(())
 }

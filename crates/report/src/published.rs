@@ -39,5 +39,8 @@ pub fn published_for(light: &str, representation: &str, m: Option<usize>) -> Opt
         ("sharp", Some(m)) => published_de(light, m),
         _ => None,
     };
-    (relative_cost.is_some() || de00.is_some()).then_some(Published { relative_cost, de00 })
+    (relative_cost.is_some() || de00.is_some()).then_some(Published {
+        relative_cost,
+        de00,
+    })
 }

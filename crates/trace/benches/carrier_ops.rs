@@ -2,7 +2,7 @@
 //! `radiance += beta * albedo * light * w; beta *= albedo`; this compares the fixed-size array
 //! loops of `Sharp<8>` (left to the auto-vectoriser) with the same work written in f32x8.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{Criterion, criterion_group, criterion_main};
 use sharp_trace::carrier::Sharp;
 use std::hint::black_box;
 use wide::f32x8;
@@ -37,10 +37,18 @@ fn bounce_wide(n: usize, albedo: &[f32x8], light: f32x8) -> f32x8 {
 }
 
 fn carrier_ops(c: &mut Criterion) {
-    let albedo: Vec<Sharp<8>> = (0..64).map(|k| Sharp(std::array::from_fn(|j| 0.5 + 0.004 * (k * 8 + j) as f32 % 0.4))).collect();
+    let albedo: Vec<Sharp<8>> = (0..64)
+        .map(|k| {
+            Sharp(std::array::from_fn(|j| {
+                0.5 + 0.004 * (k * 8 + j) as f32 % 0.4
+            }))
+        })
+        .collect();
     let albedo_w: Vec<f32x8> = albedo.iter().map(|s| f32x8::from(s.0)).collect();
     let light = Sharp([1.0; 8]);
-    c.bench_function("sharp8 arrays, 1000 bounces", |b| b.iter(|| bounce_arrays(black_box(1000), black_box(&albedo), light)));
+    c.bench_function("sharp8 arrays, 1000 bounces", |b| {
+        b.iter(|| bounce_arrays(black_box(1000), black_box(&albedo), light))
+    });
     c.bench_function("sharp8 wide::f32x8, 1000 bounces", |b| {
         b.iter(|| bounce_wide(black_box(1000), black_box(&albedo_w), f32x8::ONE))
     });

@@ -1,12 +1,12 @@
 //! The render benchmark: every carrier on the same paths in one process, timed, and compared
 //! with the spectral reference per pixel (CIEDE2000, emitter pixels excluded).
 
-use crate::compare::{delta_e_2000_map, reference_white, DeStats};
-use crate::dispatch::{render_carrier, CarrierChoice};
-use crate::render::{RenderSettings, XyzImage};
-use crate::carrier::CarrierInputs;
-use crate::scene::Scene;
 use crate::TraceError;
+use crate::carrier::CarrierInputs;
+use crate::compare::{DeStats, delta_e_2000_map, reference_white};
+use crate::dispatch::{CarrierChoice, render_carrier};
+use crate::render::{RenderSettings, XyzImage};
+use crate::scene::Scene;
 use serde::Serialize;
 
 /// One carrier's row of the benchmark.
@@ -64,7 +64,12 @@ pub fn bench_render(
     light_xyz: [f64; 3],
     mut on_done: impl FnMut(&str, f64),
 ) -> Result<BenchReport, TraceError> {
-    let need = |k: &str| cases.iter().position(|c| c.choice.kind() == k).ok_or_else(|| TraceError::Setup(format!("bench needs a {k} carrier")));
+    let need = |k: &str| {
+        cases
+            .iter()
+            .position(|c| c.choice.kind() == k)
+            .ok_or_else(|| TraceError::Setup(format!("bench needs a {k} carrier")))
+    };
     let rgb = need("rgb")?;
     let spectral = need("spectral")?;
     let mut best = vec![f64::INFINITY; cases.len()];
@@ -77,7 +82,10 @@ pub fn bench_render(
             images[i] = Some(r.image);
         }
     }
-    let images: Vec<XyzImage> = images.into_iter().map(|i| i.expect("rendered at least once")).collect();
+    let images: Vec<XyzImage> = images
+        .into_iter()
+        .map(|i| i.expect("rendered at least once"))
+        .collect();
     let reference = &images[spectral];
     let white = reference_white(reference, light_xyz);
     let carriers = cases
@@ -99,5 +107,10 @@ pub fn bench_render(
             }
         })
         .collect();
-    Ok(BenchReport { scene: scene_name.to_string(), spp: settings.spp, size: [settings.width, settings.height], carriers })
+    Ok(BenchReport {
+        scene: scene_name.to_string(),
+        spp: settings.spp,
+        size: [settings.width, settings.height],
+        carriers,
+    })
 }

@@ -18,7 +18,10 @@ struct Aabb {
 
 impl Aabb {
     fn empty() -> Self {
-        Self { lo: Vec3::splat(f32::INFINITY), hi: Vec3::splat(f32::NEG_INFINITY) }
+        Self {
+            lo: Vec3::splat(f32::INFINITY),
+            hi: Vec3::splat(f32::NEG_INFINITY),
+        }
     }
     fn grow(&mut self, p: Vec3) {
         self.lo = self.lo.min(p);
@@ -30,7 +33,11 @@ impl Aabb {
     }
     fn area(&self) -> f32 {
         let d = self.hi - self.lo;
-        if d.x < 0.0 { 0.0 } else { 2.0 * (d.x * d.y + d.y * d.z + d.z * d.x) }
+        if d.x < 0.0 {
+            0.0
+        } else {
+            2.0 * (d.x * d.y + d.y * d.z + d.z * d.x)
+        }
     }
     /// Slab test; returns the entry distance if the ray overlaps [t_min, t_max]. Uses plain
     /// comparisons instead of `f32::min`/`max` (which handle NaN and compile to several
@@ -45,9 +52,18 @@ impl Aabb {
         fn mx(a: f32, b: f32) -> f32 {
             if a > b { a } else { b }
         }
-        let (tx0, tx1) = ((self.lo.x - origin.x) * inv_dir.x, (self.hi.x - origin.x) * inv_dir.x);
-        let (ty0, ty1) = ((self.lo.y - origin.y) * inv_dir.y, (self.hi.y - origin.y) * inv_dir.y);
-        let (tz0, tz1) = ((self.lo.z - origin.z) * inv_dir.z, (self.hi.z - origin.z) * inv_dir.z);
+        let (tx0, tx1) = (
+            (self.lo.x - origin.x) * inv_dir.x,
+            (self.hi.x - origin.x) * inv_dir.x,
+        );
+        let (ty0, ty1) = (
+            (self.lo.y - origin.y) * inv_dir.y,
+            (self.hi.y - origin.y) * inv_dir.y,
+        );
+        let (tz0, tz1) = (
+            (self.lo.z - origin.z) * inv_dir.z,
+            (self.hi.z - origin.z) * inv_dir.z,
+        );
         let enter = mx(mx(mn(tx0, tx1), mn(ty0, ty1)), mx(mn(tz0, tz1), t_min));
         let exit = mn(mn(mx(tx0, tx1), mx(ty0, ty1)), mn(mx(tz0, tz1), t_max));
         if enter <= exit { Some(enter) } else { None }
@@ -97,7 +113,12 @@ impl Bvh {
         let centroids: Vec<Vec3> = triangles.iter().map(|t| t.centroid()).collect();
         let mut order: Vec<u32> = (0..n as u32).collect();
         let mut nodes = Vec::with_capacity(2 * n.max(1));
-        nodes.push(Node { bounds: Aabb::empty(), first: 0, count: n as u32, axis: 0 });
+        nodes.push(Node {
+            bounds: Aabb::empty(),
+            first: 0,
+            count: n as u32,
+            axis: 0,
+        });
         if n > 0 {
             build_node(0, &mut nodes, &mut order, 0, n, &bounds, &centroids);
         }
@@ -116,7 +137,11 @@ impl Bvh {
         let mut sp = 0usize;
         let mut node = 0u32;
         let mut best: Option<Hit> = None;
-        if self.nodes[0].bounds.hit(ray.origin, inv, t_min, t_max).is_none() {
+        if self.nodes[0]
+            .bounds
+            .hit(ray.origin, inv, t_min, t_max)
+            .is_none()
+        {
             return None;
         }
         loop {
@@ -125,7 +150,10 @@ impl Bvh {
                 for i in nd.first..nd.first + nd.count {
                     if let Some(h) = self.triangles[i as usize].intersect(ray, t_min, t_max) {
                         t_max = h.t;
-                        best = Some(Hit { triangle: i, tri: h });
+                        best = Some(Hit {
+                            triangle: i,
+                            tri: h,
+                        });
                     }
                 }
             } else {
@@ -134,8 +162,12 @@ impl Bvh {
                 } else {
                     (nd.first, nd.first + 1)
                 };
-                let hn = self.nodes[near as usize].bounds.hit(ray.origin, inv, t_min, t_max);
-                let hf = self.nodes[far as usize].bounds.hit(ray.origin, inv, t_min, t_max);
+                let hn = self.nodes[near as usize]
+                    .bounds
+                    .hit(ray.origin, inv, t_min, t_max);
+                let hf = self.nodes[far as usize]
+                    .bounds
+                    .hit(ray.origin, inv, t_min, t_max);
                 match (hn, hf) {
                     (Some(a), Some(b)) => {
                         // Visit the child the ray enters first; the other may then be culled.
@@ -183,7 +215,10 @@ impl Bvh {
             }
             if nd.count > 0 {
                 for i in nd.first..nd.first + nd.count {
-                    if self.triangles[i as usize].intersect(ray, t_min, t_max).is_some() {
+                    if self.triangles[i as usize]
+                        .intersect(ray, t_min, t_max)
+                        .is_some()
+                    {
                         return true;
                     }
                 }
@@ -202,7 +237,10 @@ impl Bvh {
         for (i, t) in self.triangles.iter().enumerate() {
             if let Some(h) = t.intersect(ray, t_min, t_max) {
                 t_max = h.t;
-                best = Some(Hit { triangle: i as u32, tri: h });
+                best = Some(Hit {
+                    triangle: i as u32,
+                    tri: h,
+                });
             }
         }
         best
@@ -212,9 +250,17 @@ impl Bvh {
     pub fn depth(&self) -> usize {
         fn d(nodes: &[Node], i: usize) -> usize {
             let n = &nodes[i];
-            if n.count > 0 { 1 } else { 1 + d(nodes, n.first as usize).max(d(nodes, n.first as usize + 1)) }
+            if n.count > 0 {
+                1
+            } else {
+                1 + d(nodes, n.first as usize).max(d(nodes, n.first as usize + 1))
+            }
         }
-        if self.triangles.is_empty() { 0 } else { d(&self.nodes, 0) }
+        if self.triangles.is_empty() {
+            0
+        } else {
+            d(&self.nodes, 0)
+        }
     }
 }
 
@@ -253,7 +299,8 @@ fn build_node(
         let mut bin_box = [Aabb::empty(); BINS];
         let mut bin_n = [0usize; BINS];
         for &i in &order[start..end] {
-            let b = (((centroids[i as usize][axis] - lo) / extent * BINS as f32) as usize).min(BINS - 1);
+            let b = (((centroids[i as usize][axis] - lo) / extent * BINS as f32) as usize)
+                .min(BINS - 1);
             bin_n[b] += 1;
             bin_box[b].merge(&bounds[i as usize]);
         }
@@ -283,7 +330,9 @@ fn build_node(
     }
     let parent_area = bb.area().max(1e-30);
     let split = match best {
-        Some((cost, axis, b)) if count > MAX_LEAF || TRAVERSAL_COST + cost / parent_area < count as f32 => {
+        Some((cost, axis, b))
+            if count > MAX_LEAF || TRAVERSAL_COST + cost / parent_area < count as f32 =>
+        {
             Some((axis, b))
         }
         _ => None,
@@ -312,8 +361,18 @@ fn build_node(
     };
     let axis = split.map(|(a, _)| a).unwrap_or(0);
     let left = nodes.len();
-    nodes.push(Node { bounds: Aabb::empty(), first: 0, count: 0, axis: 0 });
-    nodes.push(Node { bounds: Aabb::empty(), first: 0, count: 0, axis: 0 });
+    nodes.push(Node {
+        bounds: Aabb::empty(),
+        first: 0,
+        count: 0,
+        axis: 0,
+    });
+    nodes.push(Node {
+        bounds: Aabb::empty(),
+        first: 0,
+        count: 0,
+        axis: 0,
+    });
     nodes[index].first = left as u32;
     nodes[index].count = 0;
     nodes[index].axis = axis as u8;
@@ -345,8 +404,10 @@ mod tests {
         assert!(bvh.depth() < 64);
         let mut hits = 0;
         for _ in 0..20_000 {
-            let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 14.0 - Vec3::splat(2.0);
-            let d = (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - Vec3::splat(0.5)).normalized();
+            let o =
+                Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 14.0 - Vec3::splat(2.0);
+            let d = (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - Vec3::splat(0.5))
+                .normalized();
             let ray = Ray { origin: o, dir: d };
             let a = bvh.intersect(&ray, 1e-4, f32::INFINITY);
             let b = bvh.intersect_brute_force(&ray, 1e-4, f32::INFINITY);

@@ -20,7 +20,13 @@ impl Camera {
         // Right-handed: image right = forward x up.
         let right = forward.cross(up).normalized();
         let up = right.cross(forward);
-        Self { position, forward, right, up, tan_half: (0.5 * vfov_deg.to_radians()).tan() }
+        Self {
+            position,
+            forward,
+            right,
+            up,
+            tan_half: (0.5 * vfov_deg.to_radians()).tan(),
+        }
     }
 
     /// The ray through film position (sx, sy) in pixels (origin top-left) of a w x h image.
@@ -30,6 +36,9 @@ impl Camera {
         let px = (2.0 * sx / w as f32 - 1.0) * self.tan_half * aspect;
         let py = (1.0 - 2.0 * sy / h as f32) * self.tan_half;
         let dir = (self.forward + self.right * px + self.up * py).normalized();
-        Ray { origin: self.position, dir }
+        Ray {
+            origin: self.position,
+            dir,
+        }
     }
 }

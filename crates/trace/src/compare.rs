@@ -2,7 +2,7 @@
 
 use crate::render::XyzImage;
 use serde::Serialize;
-use sharp_colour::{delta_e_2000, xyz_to_lab, Xyz};
+use sharp_colour::{Xyz, delta_e_2000, xyz_to_lab};
 
 /// The Lab reference white for comparing renders of a scene: the light's chromaticity, at the
 /// luminance of the 99th percentile of the reference's non-emitter pixels (so L* = 100 is a
@@ -17,7 +17,10 @@ pub fn reference_white(reference: &XyzImage, light_xyz: [f64; 3]) -> Xyz {
         .filter(|y| y.is_finite())
         .collect();
     ys.sort_by(f32::total_cmp);
-    let y = ys.get(((ys.len() as f64 * 0.99) as usize).min(ys.len().saturating_sub(1))).copied().unwrap_or(1.0) as f64;
+    let y = ys
+        .get(((ys.len() as f64 * 0.99) as usize).min(ys.len().saturating_sub(1)))
+        .copied()
+        .unwrap_or(1.0) as f64;
     let y = if y > 0.0 { y } else { 1.0 };
     let k = y / light_xyz[1].max(1e-30);
     Xyz::new(light_xyz[0] * k, light_xyz[1] * k, light_xyz[2] * k)
@@ -62,7 +65,11 @@ impl DeStats {
         }
         v.sort_by(f64::total_cmp);
         let rank = |q: f64| v[((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1];
-        DeStats { median: rank(0.5), p99: rank(0.99), max: v[v.len() - 1] }
+        DeStats {
+            median: rank(0.5),
+            p99: rank(0.99),
+            max: v[v.len() - 1],
+        }
     }
 }
 
@@ -74,6 +81,13 @@ mod tests {
     fn stats_by_nearest_rank() {
         let v: Vec<Option<f64>> = (1..=100).map(|i| Some(i as f64)).chain([None]).collect();
         let s = DeStats::of(&v);
-        assert_eq!(s, DeStats { median: 50.0, p99: 99.0, max: 100.0 });
+        assert_eq!(
+            s,
+            DeStats {
+                median: 50.0,
+                p99: 99.0,
+                max: 100.0
+            }
+        );
     }
 }

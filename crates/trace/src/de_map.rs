@@ -1,8 +1,8 @@
 //! A false-colour map of per-pixel CIEDE2000 with a legend bar and tick labels (drawn with a
 //! built-in 3 x 5 pixel digit font, so no font file is needed).
 
-use crate::image_out::png_bytes_rgb8;
 use crate::TraceError;
+use crate::image_out::png_bytes_rgb8;
 
 /// Colour ramp stops (position, RGB): dark blue, cyan, green, yellow, red.
 const RAMP: [(f32, [f32; 3]); 5] = [
@@ -32,7 +32,11 @@ const GLYPHS: [[u8; 5]; 11] = [
 
 fn ramp(t: f32) -> [u8; 3] {
     let t = t.clamp(0.0, 1.0);
-    let k = RAMP.iter().position(|(p, _)| *p >= t).unwrap_or(RAMP.len() - 1).max(1);
+    let k = RAMP
+        .iter()
+        .position(|(p, _)| *p >= t)
+        .unwrap_or(RAMP.len() - 1)
+        .max(1);
     let (p0, c0) = RAMP[k - 1];
     let (p1, c1) = RAMP[k];
     let w = if p1 > p0 { (t - p0) / (p1 - p0) } else { 0.0 };
@@ -41,7 +45,10 @@ fn ramp(t: f32) -> [u8; 3] {
 
 /// The smallest "nice" scale maximum (0.5, 1, 2, 3, 5, 10, 20, 50) at or above `v`.
 pub fn nice_scale(v: f64) -> f64 {
-    [0.5, 1.0, 2.0, 3.0, 5.0, 10.0, 20.0, 50.0].into_iter().find(|&s| s >= v).unwrap_or(100.0)
+    [0.5, 1.0, 2.0, 3.0, 5.0, 10.0, 20.0, 50.0]
+        .into_iter()
+        .find(|&s| s >= v)
+        .unwrap_or(100.0)
 }
 
 struct Canvas {
@@ -82,18 +89,35 @@ impl Canvas {
 }
 
 fn label(v: f64) -> String {
-    if (v - v.round()).abs() < 1e-9 { format!("{}", v.round() as i64) } else { format!("{v:.1}") }
+    if (v - v.round()).abs() < 1e-9 {
+        format!("{}", v.round() as i64)
+    } else {
+        format!("{v:.1}")
+    }
 }
 
 /// Renders the map (values clipped at `scale_max`) with a legend below it, as PNG bytes.
-pub fn de_map_png(width: u32, height: u32, de: &[Option<f64>], scale_max: f64) -> Result<Vec<u8>, TraceError> {
+pub fn de_map_png(
+    width: u32,
+    height: u32,
+    de: &[Option<f64>],
+    scale_max: f64,
+) -> Result<Vec<u8>, TraceError> {
     let scale = if width >= 256 { 2 } else { 1 };
     let legend_h = 8 + 12 * scale + 8 + 5 * scale + 6;
-    let mut c = Canvas { w: width, h: height + legend_h, px: vec![255; (width * (height + legend_h) * 3) as usize] };
+    let mut c = Canvas {
+        w: width,
+        h: height + legend_h,
+        px: vec![255; (width * (height + legend_h) * 3) as usize],
+    };
     for y in 0..height {
         for x in 0..width {
             let v = de.get((y * width + x) as usize).copied().flatten();
-            c.set(x, y, v.map(|d| ramp((d / scale_max) as f32)).unwrap_or(EXCLUDED));
+            c.set(
+                x,
+                y,
+                v.map(|d| ramp((d / scale_max) as f32)).unwrap_or(EXCLUDED),
+            );
         }
     }
     let margin = 6 * scale;

@@ -1,10 +1,10 @@
 //! From a runtime carrier choice to the compiled carrier type: `Sharp<M>` for M = 3..=12 and
 //! `Spectral<N>` for the grids sharp supports (31, 61 or 81 samples).
 
-use crate::carrier::{Carrier, CarrierInputs, Hero, Rgb, Sharp, Spectral};
-use crate::render::{render, RenderSettings, XyzImage};
-use crate::scene::Scene;
 use crate::TraceError;
+use crate::carrier::{Carrier, CarrierInputs, Hero, Rgb, Sharp, Spectral};
+use crate::render::{RenderSettings, XyzImage, render};
+use crate::scene::Scene;
 use std::time::{Duration, Instant};
 
 /// Smallest and largest sharp m compiled.
@@ -52,7 +52,11 @@ pub struct Rendered {
     pub seconds: f64,
 }
 
-fn run<C: Carrier>(scene: &Scene, inputs: &CarrierInputs, settings: &RenderSettings) -> Result<Rendered, TraceError> {
+fn run<C: Carrier>(
+    scene: &Scene,
+    inputs: &CarrierInputs,
+    settings: &RenderSettings,
+) -> Result<Rendered, TraceError> {
     let tables = C::tables(inputs)?;
     let t0 = Instant::now();
     let image = render::<C>(scene, &tables, settings);
@@ -81,7 +85,13 @@ pub fn render_carrier(
     match choice {
         CarrierChoice::Rgb => run::<Rgb>(scene, inputs, settings),
         CarrierChoice::Hero => run::<Hero>(scene, inputs, settings),
-        CarrierChoice::Sharp(m) => sharp_dispatch!(m, scene, inputs, settings, [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]),
+        CarrierChoice::Sharp(m) => sharp_dispatch!(
+            m,
+            scene,
+            inputs,
+            settings,
+            [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]
+        ),
         CarrierChoice::Spectral => match inputs.n() {
             31 => run::<Spectral<31>>(scene, inputs, settings),
             61 => run::<Spectral<61>>(scene, inputs, settings),

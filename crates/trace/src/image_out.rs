@@ -1,9 +1,9 @@
 //! Image files: linear OpenEXR (f32 RGB) and 8-bit sRGB PNG, encoded to bytes so callers can
 //! write them atomically; reading an EXR back (for reference comparisons).
 
-use crate::render::XyzImage;
 use crate::TraceError;
-use sharp_colour::{srgb_encode, RgbSpace};
+use crate::render::XyzImage;
+use sharp_colour::{RgbSpace, srgb_encode};
 use std::io::Cursor;
 use std::path::Path;
 
@@ -27,7 +27,9 @@ pub fn xyz_to_rgb_image(img: &XyzImage, space: &RgbSpace) -> (RgbImage, usize) {
         .pixels
         .iter()
         .map(|p| {
-            let rgb = [0, 1, 2].map(|r| (m[(r, 0)] * p[0] as f64 + m[(r, 1)] * p[1] as f64 + m[(r, 2)] * p[2] as f64) as f32);
+            let rgb = [0, 1, 2].map(|r| {
+                (m[(r, 0)] * p[0] as f64 + m[(r, 1)] * p[1] as f64 + m[(r, 2)] * p[2] as f64) as f32
+            });
             if rgb.iter().all(|v| v.is_finite()) {
                 rgb
             } else {
@@ -36,7 +38,14 @@ pub fn xyz_to_rgb_image(img: &XyzImage, space: &RgbSpace) -> (RgbImage, usize) {
             }
         })
         .collect();
-    (RgbImage { width: img.width, height: img.height, pixels }, bad)
+    (
+        RgbImage {
+            width: img.width,
+            height: img.height,
+            pixels,
+        },
+        bad,
+    )
 }
 
 /// Converts linear RGB in `space` back to XYZ.
@@ -44,7 +53,11 @@ pub fn rgb_to_xyz_pixels(img: &RgbImage, space: &RgbSpace) -> Vec<[f32; 3]> {
     let m = space.rgb_to_xyz_matrix();
     img.pixels
         .iter()
-        .map(|p| [0, 1, 2].map(|r| (m[(r, 0)] * p[0] as f64 + m[(r, 1)] * p[1] as f64 + m[(r, 2)] * p[2] as f64) as f32))
+        .map(|p| {
+            [0, 1, 2].map(|r| {
+                (m[(r, 0)] * p[0] as f64 + m[(r, 1)] * p[1] as f64 + m[(r, 2)] * p[2] as f64) as f32
+            })
+        })
         .collect()
 }
 
@@ -58,7 +71,10 @@ pub fn exr_bytes(img: &RgbImage) -> Result<Vec<u8>, TraceError> {
     });
     let image = Image::from_channels((w, img.height as usize), channels);
     let mut buf = Cursor::new(Vec::new());
-    image.write().to_buffered(&mut buf).map_err(|e| TraceError::Image(format!("cannot encode EXR: {e}")))?;
+    image
+        .write()
+        .to_buffered(&mut buf)
+        .map_err(|e| TraceError::Image(format!("cannot encode EXR: {e}")))?;
     Ok(buf.into_inner())
 }
 
@@ -74,7 +90,11 @@ pub fn read_exr(path: &Path) -> Result<RgbImage, TraceError> {
     .map_err(|e| TraceError::Image(format!("{}: cannot read EXR: {e}", path.display())))?;
     let size = image.layer_data.size;
     let (_, pixels) = image.layer_data.channel_data.pixels;
-    Ok(RgbImage { width: size.width() as u32, height: size.height() as u32, pixels })
+    Ok(RgbImage {
+        width: size.width() as u32,
+        height: size.height() as u32,
+        pixels,
+    })
 }
 
 /// Encodes 8-bit RGB pixels as a PNG.
@@ -85,8 +105,11 @@ pub fn png_bytes_rgb8(width: u32, height: u32, rgb8: &[u8]) -> Result<Vec<u8>, T
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        let mut w = enc.write_header().map_err(|e| TraceError::Image(format!("cannot encode PNG: {e}")))?;
-        w.write_image_data(rgb8).map_err(|e| TraceError::Image(format!("cannot encode PNG: {e}")))?;
+        let mut w = enc
+            .write_header()
+            .map_err(|e| TraceError::Image(format!("cannot encode PNG: {e}")))?;
+        w.write_image_data(rgb8)
+            .map_err(|e| TraceError::Image(format!("cannot encode PNG: {e}")))?;
     }
     Ok(out)
 }
@@ -98,7 +121,9 @@ pub fn png_bytes_srgb(img: &RgbImage, exposure_stops: f32) -> Result<Vec<u8>, Tr
     let data: Vec<u8> = img
         .pixels
         .iter()
-        .flat_map(|p| p.map(|v| (srgb_encode(((v * k) as f64).clamp(0.0, 1.0)) * 255.0 + 0.5) as u8))
+        .flat_map(|p| {
+            p.map(|v| (srgb_encode(((v * k) as f64).clamp(0.0, 1.0)) * 255.0 + 0.5) as u8)
+        })
         .collect();
     png_bytes_rgb8(img.width, img.height, &data)
 }

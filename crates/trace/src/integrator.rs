@@ -24,7 +24,10 @@ pub struct PathSettings {
 
 impl Default for PathSettings {
     fn default() -> Self {
-        Self { max_depth: 6, rr_start: 3 }
+        Self {
+            max_depth: 6,
+            rr_start: 3,
+        }
     }
 }
 
@@ -97,7 +100,9 @@ pub fn trace_path<C: Carrier, R: HitRecorder>(
     let eps = scene.epsilon;
 
     for depth in 0..settings.max_depth {
-        let Some(hit) = scene.bvh.intersect(&ray, 0.0, f32::INFINITY) else { break };
+        let Some(hit) = scene.bvh.intersect(&ray, 0.0, f32::INFINITY) else {
+            break;
+        };
         let tri = &scene.bvh.triangles[hit.triangle as usize];
         let p = tri.point(hit.tri.b1, hit.tri.b2);
         recorder.record(p);
@@ -121,7 +126,11 @@ pub fn trace_path<C: Carrier, R: HitRecorder>(
             break;
         }
         // Two-sided shading normal facing the incoming ray.
-        let n = if tri.normal.dot(wo) < 0.0 { -tri.normal } else { tri.normal };
+        let n = if tri.normal.dot(wo) < 0.0 {
+            -tri.normal
+        } else {
+            tri.normal
+        };
         let cos_o = n.dot(wo);
         let (albedo, rr_albedo): (C, f32) = match &mat.surface {
             Surface::Black => break,
@@ -133,7 +142,10 @@ pub fn trace_path<C: Carrier, R: HitRecorder>(
             }
             Surface::ThinFilm(film) => {
                 let d = film.thickness_at(tri.uv_at(hit.tri.b1, hit.tri.b2));
-                (C::reflectance_fn(tables, &path, |l| film.reflectance(l, d, cos_o)), film.rr_albedo())
+                (
+                    C::reflectance_fn(tables, &path, |l| film.reflectance(l, d, cos_o)),
+                    film.rr_albedo(),
+                )
             }
         };
         let origin = p + n * eps;
@@ -152,7 +164,12 @@ pub fn trace_path<C: Carrier, R: HitRecorder>(
             let wi = d / dist;
             let cos_x = n.dot(wi);
             let cos_y = -lt.normal.dot(wi);
-            if cos_x > 0.0 && cos_y > 0.0 && !scene.bvh.occluded(&Ray { origin, dir: wi }, 0.0, dist * (1.0 - 1e-4)) {
+            if cos_x > 0.0
+                && cos_y > 0.0
+                && !scene
+                    .bvh
+                    .occluded(&Ray { origin, dir: wi }, 0.0, dist * (1.0 - 1e-4))
+            {
                 recorder.record(y);
                 let light_pdf = dist2 / (cos_y * scene.emitter_area);
                 let bsdf_pdf = cos_x * FRAC_1_PI;
@@ -183,5 +200,9 @@ pub fn trace_path<C: Carrier, R: HitRecorder>(
         }
         ray = Ray { origin, dir: wi };
     }
-    PathSample { radiance, path, primary_hit_emitter }
+    PathSample {
+        radiance,
+        path,
+        primary_hit_emitter,
+    }
 }

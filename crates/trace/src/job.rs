@@ -2,10 +2,10 @@
 //! (a bundle, or a fit in process for the scene's own light and materials) and whether a
 //! bundle's fit covers the scene.
 
+use crate::TraceError;
 use crate::scene_file::LoadedScene;
 use crate::setup::BasisMatrices;
-use crate::TraceError;
-use sharp_basis::{fit_basis, FitOptions};
+use sharp_basis::{FitOptions, fit_basis};
 use sharp_bundle::Bundle;
 use sharp_spectra::{SampledSpectrum, SpectrumKind, SpectrumSet};
 
@@ -18,16 +18,33 @@ const FIT_MAX_PAIRS: usize = 20_000;
 pub fn fit_for_scene(loaded: &LoadedScene, m: usize) -> Result<BasisMatrices, TraceError> {
     let grid = loaded.scene_grid;
     let mut lights = SpectrumSet::new(grid, SpectrumKind::Illuminant);
-    lights.spectra.push(SampledSpectrum::new(loaded.light.name.clone(), grid, loaded.light.values.clone()));
+    lights.spectra.push(SampledSpectrum::new(
+        loaded.light.name.clone(),
+        grid,
+        loaded.light.values.clone(),
+    ));
     let mut materials = SpectrumSet::new(grid, SpectrumKind::Reflectance);
     for s in &loaded.base_reflectances {
-        materials.spectra.push(SampledSpectrum::new(s.name.clone(), grid, s.values.clone()));
+        materials
+            .spectra
+            .push(SampledSpectrum::new(s.name.clone(), grid, s.values.clone()));
     }
     let q = materials.len();
-    let opts = FitOptions { second_bounce_pairs: if q * q > FIT_MAX_PAIRS { FIT_MAX_PAIRS } else { 0 }, ..FitOptions::default() };
+    let opts = FitOptions {
+        second_bounce_pairs: if q * q > FIT_MAX_PAIRS {
+            FIT_MAX_PAIRS
+        } else {
+            0
+        },
+        ..FitOptions::default()
+    };
     let fit = fit_basis(&lights, &materials, m, &opts)
         .map_err(|e| TraceError::Setup(format!("in-process fit with m = {m} failed: {e}")))?;
-    Ok(BasisMatrices::from_nalgebra(grid, &fit.basis.basis, &fit.basis.pinv))
+    Ok(BasisMatrices::from_nalgebra(
+        grid,
+        &fit.basis.basis,
+        &fit.basis.pinv,
+    ))
 }
 
 /// The basis of a bundle.
@@ -39,8 +56,12 @@ pub fn basis_from_bundle(bundle: &Bundle) -> BasisMatrices {
 /// Warnings for scene lights and reflectances that the bundle's fit did not include.
 pub fn coverage_warnings(bundle: &Bundle, loaded: &LoadedScene) -> Vec<String> {
     let mut out = Vec::new();
-    let missing_lights: Vec<&str> =
-        loaded.light_sources.iter().filter(|l| bundle.in_fit_light(l).is_none()).map(|s| s.as_str()).collect();
+    let missing_lights: Vec<&str> = loaded
+        .light_sources
+        .iter()
+        .filter(|l| bundle.in_fit_light(l).is_none())
+        .map(|s| s.as_str())
+        .collect();
     if !missing_lights.is_empty() {
         out.push(format!(
             "the bundle's fit did not include the light {} (fitted: {}); sharp colours may be less accurate",
@@ -48,8 +69,12 @@ pub fn coverage_warnings(bundle: &Bundle, loaded: &LoadedScene) -> Vec<String> {
             bundle.lights().iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
         ));
     }
-    let missing: Vec<&str> =
-        loaded.base_reflectances.iter().filter(|s| bundle.in_fit_material(&s.name).is_none()).map(|s| s.name.as_str()).collect();
+    let missing: Vec<&str> = loaded
+        .base_reflectances
+        .iter()
+        .filter(|s| bundle.in_fit_material(&s.name).is_none())
+        .map(|s| s.name.as_str())
+        .collect();
     if !missing.is_empty() {
         let shown: Vec<&str> = missing.iter().take(5).copied().collect();
         out.push(format!(

@@ -35,7 +35,14 @@ impl Triangle {
     pub fn new(a: Vec3, b: Vec3, c: Vec3, material: u32, uv: [[f32; 2]; 3]) -> Self {
         let e1 = b - a;
         let e2 = c - a;
-        Self { p0: a, e1, e2, normal: e1.cross(e2).normalized(), material, uv }
+        Self {
+            p0: a,
+            e1,
+            e2,
+            normal: e1.cross(e2).normalized(),
+            material,
+            uv,
+        }
     }
 
     /// The three vertices.
@@ -73,7 +80,11 @@ impl Triangle {
             return None;
         }
         let t = self.e2.dot(qvec) * inv;
-        if t > t_min && t < t_max { Some(TriHit { t, b1, b2 }) } else { None }
+        if t > t_min && t < t_max {
+            Some(TriHit { t, b1, b2 })
+        } else {
+            None
+        }
     }
 
     /// Point at barycentrics (b1, b2).

@@ -2,8 +2,8 @@
 //! OBJ material name and object name. Quads get uv (0,0) (1,0) (1,1) (0,1) at their corners
 //! so textures map onto each face; polygons are fanned into triangles.
 
-use crate::math::Vec3;
 use crate::TraceError;
+use crate::math::Vec3;
 use std::path::Path;
 
 /// One polygon face as loaded.
@@ -21,19 +21,32 @@ pub struct ObjTriangle {
 
 /// Reads every face of `path` as triangles.
 pub fn load_obj(path: &Path) -> Result<Vec<ObjTriangle>, TraceError> {
-    let opts = tobj::LoadOptions { single_index: true, triangulate: false, ignore_points: true, ignore_lines: true };
-    let (models, materials) =
-        tobj::load_obj(path, &opts).map_err(|e| TraceError::Scene(format!("{}: cannot read OBJ: {e}", path.display())))?;
+    let opts = tobj::LoadOptions {
+        single_index: true,
+        triangulate: false,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, materials) = tobj::load_obj(path, &opts)
+        .map_err(|e| TraceError::Scene(format!("{}: cannot read OBJ: {e}", path.display())))?;
     let materials = materials.unwrap_or_default();
     let mut out = Vec::new();
     for model in &models {
         let mesh = &model.mesh;
-        let material = mesh.material_id.and_then(|i| materials.get(i)).map(|m| m.name.clone()).unwrap_or_default();
+        let material = mesh
+            .material_id
+            .and_then(|i| materials.get(i))
+            .map(|m| m.name.clone())
+            .unwrap_or_default();
         let vertex = |i: u32| -> Result<Vec3, TraceError> {
             let i = i as usize * 3;
             match mesh.positions.get(i..i + 3) {
                 Some(p) => Ok(Vec3::new(p[0], p[1], p[2])),
-                None => Err(TraceError::Scene(format!("{}: object '{}': vertex index out of range", path.display(), model.name))),
+                None => Err(TraceError::Scene(format!(
+                    "{}: object '{}': vertex index out of range",
+                    path.display(),
+                    model.name
+                ))),
             }
         };
         let arities: Vec<u32> = if mesh.face_arities.is_empty() {
@@ -45,7 +58,11 @@ pub fn load_obj(path: &Path) -> Result<Vec<ObjTriangle>, TraceError> {
         for &k in &arities {
             let k = k as usize;
             let Some(face) = mesh.indices.get(at..at + k) else {
-                return Err(TraceError::Scene(format!("{}: object '{}': truncated face list", path.display(), model.name)));
+                return Err(TraceError::Scene(format!(
+                    "{}: object '{}': truncated face list",
+                    path.display(),
+                    model.name
+                )));
             };
             at += k;
             if k < 3 {

@@ -2,7 +2,7 @@
 //! sample), pixels summed in sample order so the result does not depend on threads.
 
 use crate::carrier::Carrier;
-use crate::integrator::{trace_path, NoRecorder, PathSettings};
+use crate::integrator::{NoRecorder, PathSettings, trace_path};
 use crate::rng::PathRng;
 use crate::scene::Scene;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -43,14 +43,23 @@ pub struct XyzImage {
 }
 
 /// Renders `scene` with carrier `C`.
-pub fn render<C: Carrier>(scene: &Scene, tables: &C::Tables, settings: &RenderSettings) -> XyzImage {
+pub fn render<C: Carrier>(
+    scene: &Scene,
+    tables: &C::Tables,
+    settings: &RenderSettings,
+) -> XyzImage {
     let (w, h) = (settings.width, settings.height);
     let tiles_x = w.div_ceil(TILE);
     let tiles_y = h.div_ceil(TILE);
-    let tiles: Vec<(u32, u32)> = (0..tiles_y).flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty))).collect();
+    let tiles: Vec<(u32, u32)> = (0..tiles_y)
+        .flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty)))
+        .collect();
     let bar = if settings.progress {
-        let b = ProgressBar::with_draw_target(Some(tiles.len() as u64), ProgressDrawTarget::stderr());
-        if let Ok(style) = ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} tiles {elapsed}/{eta}") {
+        let b =
+            ProgressBar::with_draw_target(Some(tiles.len() as u64), ProgressDrawTarget::stderr());
+        if let Ok(style) =
+            ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} tiles {elapsed}/{eta}")
+        {
             b.set_style(style.progress_chars("=> "));
         }
         b.set_prefix(C::KIND);
@@ -92,11 +101,22 @@ struct TileResult {
     nonfinite: u64,
 }
 
-fn render_tile<C: Carrier>(scene: &Scene, tables: &C::Tables, s: &RenderSettings, x0: u32, y0: u32) -> TileResult {
+fn render_tile<C: Carrier>(
+    scene: &Scene,
+    tables: &C::Tables,
+    s: &RenderSettings,
+    x0: u32,
+    y0: u32,
+) -> TileResult {
     let x1 = (x0 + TILE).min(s.width);
     let y1 = (y0 + TILE).min(s.height);
     let n = ((x1 - x0) * (y1 - y0)) as usize;
-    let mut out = TileResult { coords: Vec::with_capacity(n), xyz: Vec::with_capacity(n), light: Vec::with_capacity(n), nonfinite: 0 };
+    let mut out = TileResult {
+        coords: Vec::with_capacity(n),
+        xyz: Vec::with_capacity(n),
+        light: Vec::with_capacity(n),
+        nonfinite: 0,
+    };
     for y in y0..y1 {
         for x in x0..x1 {
             let pixel = (y as u64) * s.width as u64 + x as u64;
@@ -107,8 +127,18 @@ fn render_tile<C: Carrier>(scene: &Scene, tables: &C::Tables, s: &RenderSettings
                 // Fixed order of the first dimensions: wavelength, then film position.
                 let u_lambda = rng.next_f32();
                 let (jx, jy) = (rng.next_f32(), rng.next_f32());
-                let ray = scene.camera.ray(x as f32 + jx, y as f32 + jy, s.width, s.height);
-                let ps = trace_path::<C, _>(scene, tables, ray, u_lambda, &mut rng, &s.path, &mut NoRecorder);
+                let ray = scene
+                    .camera
+                    .ray(x as f32 + jx, y as f32 + jy, s.width, s.height);
+                let ps = trace_path::<C, _>(
+                    scene,
+                    tables,
+                    ray,
+                    u_lambda,
+                    &mut rng,
+                    &s.path,
+                    &mut NoRecorder,
+                );
                 light_hits += ps.primary_hit_emitter as u32;
                 let xyz = ps.radiance.to_xyz(tables, &ps.path);
                 if ps.radiance.is_finite() && xyz.iter().all(|v| v.is_finite()) {

@@ -24,7 +24,10 @@ impl PathRng {
     /// The stream for one sample of one pixel.
     pub fn new(seed: u64, pixel: u64, sample: u64) -> Self {
         let k = splitmix64(seed ^ splitmix64(pixel ^ splitmix64(sample.wrapping_add(0x51ED))));
-        let mut r = Self { state: 0, inc: (splitmix64(k ^ 0xDA3E_39CB_94B9_5BDB) << 1) | 1 };
+        let mut r = Self {
+            state: 0,
+            inc: (splitmix64(k ^ 0xDA3E_39CB_94B9_5BDB) << 1) | 1,
+        };
         r.next_u32();
         r.state = r.state.wrapping_add(k);
         r.next_u32();
@@ -35,7 +38,9 @@ impl PathRng {
     #[inline]
     pub fn next_u32(&mut self) -> u32 {
         let old = self.state;
-        self.state = old.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(self.inc);
+        self.state = old
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(self.inc);
         let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
         let rot = (old >> 59) as u32;
         xorshifted.rotate_right(rot)
@@ -54,9 +59,24 @@ mod tests {
 
     #[test]
     fn streams_are_reproducible_and_distinct() {
-        let a: Vec<u32> = (0..8).map({ let mut r = PathRng::new(1, 2, 3); move |_| r.next_u32() }).collect();
-        let b: Vec<u32> = (0..8).map({ let mut r = PathRng::new(1, 2, 3); move |_| r.next_u32() }).collect();
-        let c: Vec<u32> = (0..8).map({ let mut r = PathRng::new(1, 2, 4); move |_| r.next_u32() }).collect();
+        let a: Vec<u32> = (0..8)
+            .map({
+                let mut r = PathRng::new(1, 2, 3);
+                move |_| r.next_u32()
+            })
+            .collect();
+        let b: Vec<u32> = (0..8)
+            .map({
+                let mut r = PathRng::new(1, 2, 3);
+                move |_| r.next_u32()
+            })
+            .collect();
+        let c: Vec<u32> = (0..8)
+            .map({
+                let mut r = PathRng::new(1, 2, 4);
+                move |_| r.next_u32()
+            })
+            .collect();
         assert_eq!(a, b);
         assert_ne!(a, c);
     }
@@ -72,6 +92,10 @@ mod tests {
             sum += u as f64;
         }
         // Standard error of the mean is 1/sqrt(12 n) = 0.00065; allow 5 sigma.
-        assert!((sum / n as f64 - 0.5).abs() < 0.0033, "mean {}", sum / n as f64);
+        assert!(
+            (sum / n as f64 - 0.5).abs() < 0.0033,
+            "mean {}",
+            sum / n as f64
+        );
     }
 }

@@ -156,7 +156,9 @@ impl Scene {
         }
         let centre = (lo + hi) * 0.5;
         for t in &mut triangles {
-            if materials[t.material as usize].emission.is_some() && (centre - t.centroid()).dot(t.normal) < 0.0 {
+            if materials[t.material as usize].emission.is_some()
+                && (centre - t.centroid()).dot(t.normal) < 0.0
+            {
                 t.normal = -t.normal;
             }
         }
@@ -166,20 +168,35 @@ impl Scene {
         let mut area = 0.0f32;
         for (i, t) in bvh.triangles.iter().enumerate() {
             if let Some(e) = materials[t.material as usize].emission {
-                emitters.push(Emitter { triangle: i as u32, emission: e });
+                emitters.push(Emitter {
+                    triangle: i as u32,
+                    emission: e,
+                });
                 area += t.area();
                 emitter_cdf.push(area);
             }
         }
         let extent = (hi - lo).length().max(1e-3);
-        Self { bvh, materials, textures, emitters, emitter_cdf, emitter_area: area, camera, epsilon: extent * 1e-5 }
+        Self {
+            bvh,
+            materials,
+            textures,
+            emitters,
+            emitter_cdf,
+            emitter_area: area,
+            camera,
+            epsilon: extent * 1e-5,
+        }
     }
 
     /// Picks an emitter with probability proportional to its area from a uniform `u`.
     #[inline]
     pub fn pick_emitter(&self, u: f32) -> &Emitter {
         let target = u * self.emitter_area;
-        let i = self.emitter_cdf.partition_point(|&c| c <= target).min(self.emitters.len() - 1);
+        let i = self
+            .emitter_cdf
+            .partition_point(|&c| c <= target)
+            .min(self.emitters.len() - 1);
         &self.emitters[i]
     }
 }

@@ -4,6 +4,7 @@
 //! Loading gives a carrier-independent [`Scene`] plus the [`SpectrumTable`] of every spectrum
 //! it references; [`crate::setup::carrier_inputs`] then adds the observer and conventions.
 
+use crate::TraceError;
 use crate::camera::Camera;
 use crate::carrier::{SpectrumKind as Kind, SpectrumTable};
 use crate::math::Vec3;
@@ -11,8 +12,7 @@ use crate::mesh::Triangle;
 use crate::obj::load_obj;
 use crate::rng::PathRng;
 use crate::scene::{Material, Scene, SpectralTexture, Surface, ThinFilm};
-use crate::spectrum_source::{resolve, NamedSpectrum};
-use crate::TraceError;
+use crate::spectrum_source::{NamedSpectrum, resolve};
 use serde::Deserialize;
 use sharp_colour::Observer;
 use sharp_spectra::{Diagnostic, Grid, SpectrumKind};
@@ -167,7 +167,8 @@ fn scene_err(path: &Path, msg: impl std::fmt::Display) -> TraceError {
 
 /// Reads and builds the scene at `path`.
 pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceError> {
-    let text = std::fs::read_to_string(path).map_err(|e| scene_err(path, format!("cannot read: {e}")))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| scene_err(path, format!("cannot read: {e}")))?;
     let file: SceneFile = toml::from_str(&text).map_err(|e| {
         // toml reports a byte span; turn it into line:column.
         let (line, col) = e.span().map(|s| line_col(&text, s.start)).unwrap_or((1, 1));
@@ -175,21 +176,38 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
     })?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let grid = &opts.grid;
-    let observer = Observer::by_name(&opts.observer, grid).map_err(|e| TraceError::Scene(e.to_string()))?;
+    let observer =
+        Observer::by_name(&opts.observer, grid).map_err(|e| TraceError::Scene(e.to_string()))?;
     let mut warnings = Vec::new();
     let mut table = SpectrumTable::new(grid.len());
     let mut base_reflectances: Vec<NamedSpectrum> = Vec::new();
 
     // The light.
-    let choice = opts.light.clone().unwrap_or_else(|| file.light.default.clone());
+    let choice = opts
+        .light
+        .clone()
+        .unwrap_or_else(|| file.light.default.clone());
     let key = choice.to_ascii_lowercase();
-    let sources: Vec<String> = match file.light.choices.iter().find(|(k, _)| k.to_ascii_lowercase() == key) {
+    let sources: Vec<String> = match file
+        .light
+        .choices
+        .iter()
+        .find(|(k, _)| k.to_ascii_lowercase() == key)
+    {
         Some((_, v)) => v.clone(),
         None if opts.light.is_some() => vec![choice.clone()],
-        None => return Err(scene_err(path, format!("light.default '{choice}' is not one of light.choices"))),
+        None => {
+            return Err(scene_err(
+                path,
+                format!("light.default '{choice}' is not one of light.choices"),
+            ));
+        }
     };
     if sources.is_empty() {
-        return Err(scene_err(path, format!("light choice '{choice}' lists no spectra")));
+        return Err(scene_err(
+            path,
+            format!("light choice '{choice}' lists no spectra"),
+        ));
     }
     if !(file.light.luminance.is_finite() && file.light.luminance > 0.0) {
         return Err(scene_err(path, "light.luminance must be a positive number"));
@@ -198,7 +216,10 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
     for s in &sources {
         let (got, w) = resolve(s, SpectrumKind::Illuminant, dir, grid)?;
         warnings.extend(w);
-        let spd = got.into_iter().next().ok_or_else(|| scene_err(path, format!("light '{s}': no spectrum")))?;
+        let spd = got
+            .into_iter()
+            .next()
+            .ok_or_else(|| scene_err(path, format!("light '{s}': no spectrum")))?;
         let y = observer.light_to_xyz(&spd.values).y / 100.0;
         if !(y.is_finite() && y > 0.0) {
             return Err(scene_err(path, format!("light '{s}' has no luminance")));
@@ -215,33 +236,47 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
 
     // Materials.
     let mut set_cache: BTreeMap<String, Vec<NamedSpectrum>> = BTreeMap::new();
-    let mut load_set = |set: &str, warnings: &mut Vec<Diagnostic>| -> Result<Vec<NamedSpectrum>, TraceError> {
-        if let Some(v) = set_cache.get(set) {
-            return Ok(v.clone());
-        }
-        let (v, w) = resolve(set, SpectrumKind::Reflectance, dir, grid)?;
-        warnings.extend(w);
-        set_cache.insert(set.to_string(), v.clone());
-        Ok(v)
-    };
+    let mut load_set =
+        |set: &str, warnings: &mut Vec<Diagnostic>| -> Result<Vec<NamedSpectrum>, TraceError> {
+            if let Some(v) = set_cache.get(set) {
+                return Ok(v.clone());
+            }
+            let (v, w) = resolve(set, SpectrumKind::Reflectance, dir, grid)?;
+            warnings.extend(w);
+            set_cache.insert(set.to_string(), v.clone());
+            Ok(v)
+        };
     let mut materials = Vec::new();
     let mut textures = Vec::new();
     let mut material_index = BTreeMap::new();
     for (name, m) in &file.materials {
-        let kinds = m.reflectance.is_some() as u32 + m.texture.is_some() as u32 + m.thin_film.is_some() as u32;
+        let kinds = m.reflectance.is_some() as u32
+            + m.texture.is_some() as u32
+            + m.thin_film.is_some() as u32;
         if kinds > 1 {
-            return Err(scene_err(path, format!("material '{name}': give one of reflectance, texture, thin_film")));
+            return Err(scene_err(
+                path,
+                format!("material '{name}': give one of reflectance, texture, thin_film"),
+            ));
         }
         let emission = match m.emission.as_deref() {
             None => None,
             Some("light") => Some(light_id),
-            Some(other) => return Err(scene_err(path, format!("material '{name}': emission must be \"light\", not '{other}'"))),
+            Some(other) => {
+                return Err(scene_err(
+                    path,
+                    format!("material '{name}': emission must be \"light\", not '{other}'"),
+                ));
+            }
         };
         let (surface, rr_albedo) = if let Some(r) = &m.reflectance {
             let (spectrum_name, values) = match r {
                 ReflectanceSpec::Constant(c) => {
                     if !(0.0..=1.0).contains(c) {
-                        return Err(scene_err(path, format!("material '{name}': reflectance {c} is outside [0, 1]")));
+                        return Err(scene_err(
+                            path,
+                            format!("material '{name}': reflectance {c} is outside [0, 1]"),
+                        ));
                     }
                     (format!("constant {c}"), vec![*c; grid.len()])
                 }
@@ -250,11 +285,19 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
                     all.iter()
                         .find(|s| s.name.eq_ignore_ascii_case(sname))
                         .map(|s| (s.name.clone(), s.values.clone()))
-                        .ok_or_else(|| scene_err(path, format!("material '{name}': no spectrum '{sname}' in '{set}'")))?
+                        .ok_or_else(|| {
+                            scene_err(
+                                path,
+                                format!("material '{name}': no spectrum '{sname}' in '{set}'"),
+                            )
+                        })?
                 }
             };
             let id = table.push(name.clone(), Kind::Reflectance, &values);
-            base_reflectances.push(NamedSpectrum { name: spectrum_name, values: values.clone() });
+            base_reflectances.push(NamedSpectrum {
+                name: spectrum_name,
+                values: values.clone(),
+            });
             (Surface::Diffuse { albedo: id }, rr_albedo(&values))
         } else if let Some(t) = &m.texture {
             let mut chips = Vec::new();
@@ -262,20 +305,42 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
                 chips.extend(load_set(s, &mut warnings)?);
             }
             if chips.is_empty() {
-                return Err(scene_err(path, format!("material '{name}': texture sets hold no spectra")));
+                return Err(scene_err(
+                    path,
+                    format!("material '{name}': texture sets hold no spectra"),
+                ));
             }
             let [w, h] = t.texels;
             if w == 0 || h == 0 || t.distinct == 0 {
-                return Err(scene_err(path, format!("material '{name}': texels and distinct must be positive")));
+                return Err(scene_err(
+                    path,
+                    format!("material '{name}': texels and distinct must be positive"),
+                ));
             }
             base_reflectances.extend(chips.iter().cloned());
-            textures.push(build_texture(&mut table, name, &chips, w, h, t.distinct, t.seed));
-            (Surface::Textured { texture: (textures.len() - 1) as u32 }, 1.0)
+            textures.push(build_texture(
+                &mut table, name, &chips, w, h, t.distinct, t.seed,
+            ));
+            (
+                Surface::Textured {
+                    texture: (textures.len() - 1) as u32,
+                },
+                1.0,
+            )
         } else if let Some(f) = &m.thin_film {
             let [t0, t1] = f.thickness_nm;
-            let ok = f.film_ior >= 1.0 && f.substrate_ior >= 1.0 && t0 >= 0.0 && t1 >= t0 && (0.0..=1.0).contains(&f.base_reflectance);
+            let ok = f.film_ior >= 1.0
+                && f.substrate_ior >= 1.0
+                && t0 >= 0.0
+                && t1 >= t0
+                && (0.0..=1.0).contains(&f.base_reflectance);
             if !ok {
-                return Err(scene_err(path, format!("material '{name}': thin_film needs indices >= 1, 0 <= thickness min <= max, base in [0, 1]")));
+                return Err(scene_err(
+                    path,
+                    format!(
+                        "material '{name}': thin_film needs indices >= 1, 0 <= thickness min <= max, base in [0, 1]"
+                    ),
+                ));
             }
             let film = ThinFilm {
                 film_ior: f.film_ior,
@@ -288,14 +353,25 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
         } else if emission.is_some() {
             (Surface::Black, 0.0)
         } else {
-            return Err(scene_err(path, format!("material '{name}': give reflectance, texture, thin_film or emission")));
+            return Err(scene_err(
+                path,
+                format!("material '{name}': give reflectance, texture, thin_film or emission"),
+            ));
         };
         material_index.insert(name.clone(), materials.len() as u32);
-        materials.push(Material { name: name.clone(), surface, emission, rr_albedo });
+        materials.push(Material {
+            name: name.clone(),
+            surface,
+            emission,
+            rr_albedo,
+        });
     }
     for (object, mat) in &file.objects {
         if !material_index.contains_key(mat) {
-            return Err(scene_err(path, format!("objects.{object} = '{mat}': no such material")));
+            return Err(scene_err(
+                path,
+                format!("objects.{object} = '{mat}': no such material"),
+            ));
         }
     }
 
@@ -308,7 +384,12 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
         let Some(&m) = material_index.get(mat_name) else {
             return Err(scene_err(
                 path,
-                format!("{}: object '{}' uses material '{}', which the scene does not define", obj_path.display(), f.object, mat_name),
+                format!(
+                    "{}: object '{}' uses material '{}', which the scene does not define",
+                    obj_path.display(),
+                    f.object,
+                    mat_name
+                ),
             ));
         };
         triangles.push(Triangle::new(f.p[0], f.p[1], f.p[2], m, f.uv));
@@ -321,17 +402,27 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
     let camera = Camera::new(v(c.position), v(c.look_at), v(c.up), c.vfov_deg);
     let scene = Scene::new(triangles, materials, textures, camera);
     if scene.emitters.is_empty() {
-        warnings.push(Diagnostic::warning("scene has no emitting surfaces: the image will be black").in_file(path));
+        warnings.push(
+            Diagnostic::warning("scene has no emitting surfaces: the image will be black")
+                .in_file(path),
+        );
     }
     // Deduplicate base reflectances by name (sets may be shared by materials).
     let mut seen = std::collections::BTreeSet::new();
     base_reflectances.retain(|s| seen.insert(s.name.clone()));
     Ok(LoadedScene {
-        name: file.name.clone().unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()),
+        name: file.name.clone().unwrap_or_else(|| {
+            path.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        }),
         scene_grid: *grid,
         scene,
         spectra: table,
-        light: NamedSpectrum { name: choice, values: light },
+        light: NamedSpectrum {
+            name: choice,
+            values: light,
+        },
         light_sources: sources,
         base_reflectances,
         warnings,
@@ -345,7 +436,15 @@ fn rr_albedo(values: &[f64]) -> f32 {
 
 /// Builds a texture: `distinct` spectra (the chips, then random two-chip mixtures), spread
 /// over the texels in a shuffled order so neighbours differ.
-fn build_texture(table: &mut SpectrumTable, name: &str, chips: &[NamedSpectrum], w: u32, h: u32, distinct: usize, seed: u64) -> SpectralTexture {
+fn build_texture(
+    table: &mut SpectrumTable,
+    name: &str,
+    chips: &[NamedSpectrum],
+    w: u32,
+    h: u32,
+    distinct: usize,
+    seed: u64,
+) -> SpectralTexture {
     let mut rng = PathRng::new(seed, 0x7E47, 0);
     let mut ids = Vec::with_capacity(distinct);
     let mut rr = Vec::with_capacity(distinct);
@@ -356,7 +455,10 @@ fn build_texture(table: &mut SpectrumTable, name: &str, chips: &[NamedSpectrum],
             let a = &chips[(rng.next_u32() as usize) % chips.len()].values;
             let b = &chips[(rng.next_u32() as usize) % chips.len()].values;
             let t = 0.2 + 0.6 * rng.next_f32() as f64;
-            a.iter().zip(b).map(|(x, y)| (1.0 - t) * x + t * y).collect()
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (1.0 - t) * x + t * y)
+                .collect()
         };
         rr.push(rr_albedo(&values));
         ids.push(table.push(format!("{name}#{k}"), Kind::Reflectance, &values));
@@ -378,6 +480,11 @@ fn build_texture(table: &mut SpectrumTable, name: &str, chips: &[NamedSpectrum],
 fn line_col(text: &str, byte: usize) -> (usize, usize) {
     let before = &text[..byte.min(text.len())];
     let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map(|l| l.chars().count()).unwrap_or(0) + 1;
+    let col = before
+        .rsplit('\n')
+        .next()
+        .map(|l| l.chars().count())
+        .unwrap_or(0)
+        + 1;
     (line, col)
 }

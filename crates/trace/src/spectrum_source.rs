@@ -2,8 +2,8 @@
 //! reflectance sets such as `cornell-box`) or a spectral data file next to the scene file.
 
 use crate::TraceError;
-use sharp_spectra::ingest::{read_path, IngestOptions};
-use sharp_spectra::resample::{to_grid, ResampleOptions};
+use sharp_spectra::ingest::{IngestOptions, read_path};
+use sharp_spectra::resample::{ResampleOptions, to_grid};
 use sharp_spectra::{Diagnostic, Grid, SpectrumKind};
 use std::path::Path;
 
@@ -30,26 +30,60 @@ pub fn resolve(
     }
     match kind {
         SpectrumKind::Illuminant => sharp_spectra::library::illuminant(spec, grid)
-            .map(|s| (vec![NamedSpectrum { name: s.name, values: s.values }], Vec::new()))
-            .map_err(|e| TraceError::Scene(format!("light '{spec}': not a file next to the scene and {e}"))),
+            .map(|s| {
+                (
+                    vec![NamedSpectrum {
+                        name: s.name,
+                        values: s.values,
+                    }],
+                    Vec::new(),
+                )
+            })
+            .map_err(|e| {
+                TraceError::Scene(format!(
+                    "light '{spec}': not a file next to the scene and {e}"
+                ))
+            }),
         SpectrumKind::Reflectance => sharp_spectra::library::reflectances(spec, grid)
             .map(|set| {
-                let v = set.spectra.into_iter().map(|s| NamedSpectrum { name: s.name, values: s.values }).collect();
+                let v = set
+                    .spectra
+                    .into_iter()
+                    .map(|s| NamedSpectrum {
+                        name: s.name,
+                        values: s.values,
+                    })
+                    .collect();
                 (v, Vec::new())
             })
-            .map_err(|e| TraceError::Scene(format!("reflectances '{spec}': not a file next to the scene and {e}"))),
+            .map_err(|e| {
+                TraceError::Scene(format!(
+                    "reflectances '{spec}': not a file next to the scene and {e}"
+                ))
+            }),
     }
 }
 
-fn read_file(path: &Path, kind: SpectrumKind, grid: &Grid) -> Result<(Vec<NamedSpectrum>, Vec<Diagnostic>), TraceError> {
-    let got = read_path(path, &IngestOptions::for_kind(kind)).map_err(|e| TraceError::Scene(e.to_string()))?;
+fn read_file(
+    path: &Path,
+    kind: SpectrumKind,
+    grid: &Grid,
+) -> Result<(Vec<NamedSpectrum>, Vec<Diagnostic>), TraceError> {
+    let got = read_path(path, &IngestOptions::for_kind(kind))
+        .map_err(|e| TraceError::Scene(e.to_string()))?;
     let mut warnings = got.warnings;
     let mut out = Vec::new();
     for t in &got.spectra {
         let (s, w) = to_grid(t, grid, &ResampleOptions::default())
             .map_err(|e| TraceError::Scene(format!("{}: {e}", path.display())))?;
-        warnings.extend(w.into_iter().map(|d| if d.file.is_none() { d.in_file(path) } else { d }));
-        out.push(NamedSpectrum { name: s.name, values: s.values });
+        warnings.extend(
+            w.into_iter()
+                .map(|d| if d.file.is_none() { d.in_file(path) } else { d }),
+        );
+        out.push(NamedSpectrum {
+            name: s.name,
+            values: s.values,
+        });
     }
     Ok((out, warnings))
 }

@@ -31,7 +31,9 @@ pub fn airy_reflectance(
     // Phase difference of one round trip through the film.
     let delta = 4.0 * std::f32::consts::PI * n1 * thickness_nm * c1 / wavelength_nm;
     let cd = delta.cos();
-    let airy = |a: f32, b: f32| (a * a + b * b + 2.0 * a * b * cd) / (1.0 + a * a * b * b + 2.0 * a * b * cd);
+    let airy = |a: f32, b: f32| {
+        (a * a + b * b + 2.0 * a * b * cd) / (1.0 + a * a * b * b + 2.0 * a * b * cd)
+    };
     (0.5 * (airy(r01s, r12s) + airy(r01p, r12p))).clamp(0.0, 1.0)
 }
 

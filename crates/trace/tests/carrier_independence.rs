@@ -4,19 +4,25 @@
 mod common;
 
 use sharp_trace::carrier::{Carrier, Hero, Rgb, Sharp, Spectral};
-use sharp_trace::integrator::{trace_path, PathSettings};
+use sharp_trace::integrator::{PathSettings, trace_path};
 use sharp_trace::rng::PathRng;
 use sharp_trace::scene_file::LoadedScene;
 
 fn visits<C: Carrier>(loaded: &LoadedScene, tables: &C::Tables) -> Vec<Vec<[f32; 3]>> {
     let scene = &loaded.scene;
-    let settings = PathSettings { max_depth: 8, rr_start: 2 };
+    let settings = PathSettings {
+        max_depth: 8,
+        rr_start: 2,
+    };
     let mut all = Vec::new();
     for pixel in 0..400u64 {
         for sample in 0..4u64 {
             let mut rng = PathRng::new(5, pixel, sample);
             let u_lambda = rng.next_f32();
-            let (x, y) = ((pixel % 20) as f32 * 5.0 + rng.next_f32(), (pixel / 20) as f32 * 5.0 + rng.next_f32());
+            let (x, y) = (
+                (pixel % 20) as f32 * 5.0 + rng.next_f32(),
+                (pixel / 20) as f32 * 5.0 + rng.next_f32(),
+            );
             let ray = scene.camera.ray(x, y, 100, 100);
             let mut rec: Vec<[f32; 3]> = Vec::new();
             trace_path::<C, _>(scene, tables, ray, u_lambda, &mut rng, &settings, &mut rec);

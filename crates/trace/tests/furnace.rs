@@ -4,7 +4,7 @@
 
 mod common;
 
-use sharp_trace::dispatch::{render_carrier, CarrierChoice};
+use sharp_trace::dispatch::{CarrierChoice, render_carrier};
 use sharp_trace::integrator::PathSettings;
 use sharp_trace::render::RenderSettings;
 
@@ -15,7 +15,10 @@ fn mean_y(choice: CarrierChoice, max_depth: u32, rr_start: u32) -> f64 {
         height: 32,
         spp: 16,
         seed: 3,
-        path: PathSettings { max_depth, rr_start },
+        path: PathSettings {
+            max_depth,
+            rr_start,
+        },
         progress: false,
     };
     let img = render_carrier(choice, &scene, &inputs, &s).unwrap().image;
@@ -28,11 +31,24 @@ fn furnace_radiance_matches_geometric_series_for_every_carrier() {
     let (le, rho) = (0.5f64, 0.7f64);
     for depth in [1u32, 2, 6] {
         let expected: f64 = (0..depth).map(|k| le * rho.powi(k as i32)).sum();
-        for choice in [CarrierChoice::Rgb, CarrierChoice::Sharp(3), CarrierChoice::Spectral, CarrierChoice::Hero] {
+        for choice in [
+            CarrierChoice::Rgb,
+            CarrierChoice::Sharp(3),
+            CarrierChoice::Spectral,
+            CarrierChoice::Hero,
+        ] {
             // Roulette off (rr_start beyond depth): the estimate has only sampling noise.
             let y = mean_y(choice, depth, 100);
-            let tol = if matches!(choice, CarrierChoice::Hero) { 0.01 } else { 0.005 };
-            assert!(((y - expected) / expected).abs() < tol, "{} depth {depth}: Y {y} vs {expected}", choice.label());
+            let tol = if matches!(choice, CarrierChoice::Hero) {
+                0.01
+            } else {
+                0.005
+            };
+            assert!(
+                ((y - expected) / expected).abs() < tol,
+                "{} depth {depth}: Y {y} vs {expected}",
+                choice.label()
+            );
         }
     }
 }
@@ -43,5 +59,8 @@ fn furnace_stays_unbiased_with_russian_roulette() {
     let depth = 12;
     let expected: f64 = (0..depth).map(|k| le * rho.powi(k as i32)).sum();
     let y = mean_y(CarrierChoice::Spectral, depth, 2);
-    assert!(((y - expected) / expected).abs() < 0.01, "Y {y} vs {expected}");
+    assert!(
+        ((y - expected) / expected).abs() < 0.01,
+        "Y {y} vs {expected}"
+    );
 }

@@ -53,8 +53,11 @@ pub fn eigen_directions(k: &DMatrix<f64>) -> Option<(DMatrix<f64>, Vec<f64>, boo
         let l = lambdas[i];
         if l.im.abs() <= tol {
             // real: cluster equal eigenvalues and take the cluster's null space
-            let cluster: Vec<usize> =
-                (i..m).filter(|&j| !done[j] && lambdas[j].im.abs() <= tol && (lambdas[j].re - l.re).abs() <= tol).collect();
+            let cluster: Vec<usize> = (i..m)
+                .filter(|&j| {
+                    !done[j] && lambdas[j].im.abs() <= tol && (lambdas[j].re - l.re).abs() <= tol
+                })
+                .collect();
             let shifted = k - DMatrix::identity(m, m) * l.re;
             let svd = shifted.svd(false, true);
             let vt = svd.v_t?;
@@ -68,7 +71,8 @@ pub fn eigen_directions(k: &DMatrix<f64>) -> Option<(DMatrix<f64>, Vec<f64>, boo
         } else {
             complex = true;
             // the conjugate partner
-            let partner = (i + 1..m).find(|&j| !done[j] && (lambdas[j] - l.conj()).norm() <= tol * 10.0);
+            let partner =
+                (i + 1..m).find(|&j| !done[j] && (lambdas[j] - l.conj()).norm() <= tol * 10.0);
             let shifted = DMatrix::<Complex<f64>>::from_fn(m, m, |r, c| {
                 Complex::new(k[(r, c)], 0.0) - if r == c { l } else { Complex::new(0.0, 0.0) }
             });
@@ -94,7 +98,10 @@ pub fn eigen_directions(k: &DMatrix<f64>) -> Option<(DMatrix<f64>, Vec<f64>, boo
 
 /// The closed-form T for one light's block: exact when K has real, nonzero eigenvalues;
 /// otherwise (complex pair) the least-squares-scaled real directions, flagged `false`.
-pub fn closed_form_one_light(objective: &Objective, block: &OneBounceBlock) -> Option<(DMatrix<f64>, bool)> {
+pub fn closed_form_one_light(
+    objective: &Objective,
+    block: &OneBounceBlock,
+) -> Option<(DMatrix<f64>, bool)> {
     let k = fit_k(block)?;
     let (v, lambda, complex) = eigen_directions(&k)?;
     if complex {

@@ -2,8 +2,8 @@
 //! sampled material pair). Exactly the sum the problem states; slow on big sets, kept to
 //! verify the reduced objective and for small scenes.
 
-use super::objective::{Objective, OneBounceBlock, PairInputs, TwoBounceBlock};
 use super::FitData;
+use super::objective::{Objective, OneBounceBlock, PairInputs, TwoBounceBlock};
 use nalgebra::DMatrix;
 
 /// The objective with every light x material pair as its own residual.
@@ -18,17 +18,31 @@ pub fn direct_objective(data: &FitData) -> Objective {
     for e in data.lights.column_iter() {
         let light = &qt * e;
         let targets = &tt * scale_rows(data.materials, e.as_slice());
-        one.push(OneBounceBlock { light: light.clone(), materials: b.clone(), targets });
+        one.push(OneBounceBlock {
+            light: light.clone(),
+            materials: b.clone(),
+            targets,
+        });
         if let Some((left, right)) = &data.pairs {
             let products = scale_rows(&left.component_mul(right), e.as_slice());
             two.push(TwoBounceBlock {
                 light,
-                inputs: PairInputs::Explicit { left: &qt * left, right: &qt * right },
+                inputs: PairInputs::Explicit {
+                    left: &qt * left,
+                    right: &qt * right,
+                },
                 targets: &tt * &products,
             });
         }
     }
-    Objective::new(q.ncols(), one, two, data.two_bounce_weight, data.max_cond, metric)
+    Objective::new(
+        q.ncols(),
+        one,
+        two,
+        data.two_bounce_weight,
+        data.max_cond,
+        metric,
+    )
 }
 
 /// `diag(e) x` for spectra stored as columns.

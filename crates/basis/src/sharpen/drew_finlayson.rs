@@ -13,13 +13,19 @@ use sharp_spectra::Grid;
 pub fn default_intervals(grid: &Grid, m: usize) -> Vec<(f64, f64)> {
     let (a, b) = (grid.start_nm(), grid.end_nm());
     let w = (b - a) / m as f64;
-    (0..m).map(|k| (a + k as f64 * w, a + (k + 1) as f64 * w)).collect()
+    (0..m)
+        .map(|k| (a + k as f64 * w, a + (k + 1) as f64 * w))
+        .collect()
 }
 
 /// The sharpened directions (m x m, one column per interval). An interval holds the grid
 /// samples with `lo <= wavelength < hi`; the last also includes `hi`, so the default
 /// partitions cover every sample once.
-pub fn df_directions(q: &DMatrix<f64>, grid: &Grid, intervals: &[(f64, f64)]) -> Result<DMatrix<f64>, FitError> {
+pub fn df_directions(
+    q: &DMatrix<f64>,
+    grid: &Grid,
+    intervals: &[(f64, f64)],
+) -> Result<DMatrix<f64>, FitError> {
     let m = q.ncols();
     if intervals.len() != m {
         return Err(FitError::InvalidOption(format!(
@@ -31,13 +37,18 @@ pub fn df_directions(q: &DMatrix<f64>, grid: &Grid, intervals: &[(f64, f64)]) ->
     let mut v = DMatrix::zeros(m, m);
     for (k, &(lo, hi)) in intervals.iter().enumerate() {
         if !(lo.is_finite() && hi.is_finite() && hi > lo) {
-            return Err(FitError::InvalidOption(format!("Drew-Finlayson interval {k} [{lo}, {hi}] is empty or not finite")));
+            return Err(FitError::InvalidOption(format!(
+                "Drew-Finlayson interval {k} [{lo}, {hi}] is empty or not finite"
+            )));
         }
         let last = k + 1 == intervals.len();
-        let inside: Vec<usize> =
-            (0..wl.len()).filter(|&i| wl[i] >= lo && (wl[i] < hi || (last && wl[i] <= hi))).collect();
+        let inside: Vec<usize> = (0..wl.len())
+            .filter(|&i| wl[i] >= lo && (wl[i] < hi || (last && wl[i] <= hi)))
+            .collect();
         if inside.is_empty() {
-            return Err(FitError::InvalidOption(format!("Drew-Finlayson interval {k} [{lo}, {hi}] nm holds no grid sample")));
+            return Err(FitError::InvalidOption(format!(
+                "Drew-Finlayson interval {k} [{lo}, {hi}] nm holds no grid sample"
+            )));
         }
         let mut a = DMatrix::<f64>::zeros(m, m);
         for &i in &inside {

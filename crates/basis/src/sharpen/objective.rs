@@ -155,7 +155,11 @@ impl Objective {
 
     /// The objective at `t`, and its gradient when `want_gradient`. `None` when T is
     /// singular or anything is not finite (callers treat that as "infinitely bad").
-    pub fn evaluate(&self, t: &DMatrix<f64>, want_gradient: bool) -> Option<(Evaluation, Option<DMatrix<f64>>)> {
+    pub fn evaluate(
+        &self,
+        t: &DMatrix<f64>,
+        want_gradient: bool,
+    ) -> Option<(Evaluation, Option<DMatrix<f64>>)> {
         let m = self.m;
         let p = t.clone().try_inverse()?;
         let svd = t.clone().svd(want_gradient, want_gradient);
@@ -235,7 +239,11 @@ impl Objective {
         }
 
         let excess = (cond / self.max_cond).ln();
-        let penalty = if excess > 0.0 { self.cond_penalty * excess * excess } else { 0.0 };
+        let penalty = if excess > 0.0 {
+            self.cond_penalty * excess * excess
+        } else {
+            0.0
+        };
         let one_bounce = one_energy * self.one_scale;
         let two_bounce = two_energy * self.two_scale;
         let total = one_bounce + self.two_bounce_weight * two_bounce + penalty;
@@ -246,7 +254,8 @@ impl Objective {
             let mut g = ga * 2.0 - p.transpose() * gb * 2.0;
             if excess > 0.0 {
                 let (u, vt) = (svd.u.as_ref()?, svd.v_t.as_ref()?);
-                let dlog = u.column(imax) * vt.row(imax) / smax - u.column(imin) * vt.row(imin) / smin;
+                let dlog =
+                    u.column(imax) * vt.row(imax) / smax - u.column(imin) * vt.row(imin) / smin;
                 g += dlog * (2.0 * self.cond_penalty * excess);
             }
             if g.iter().any(|x| !x.is_finite()) {
@@ -256,7 +265,16 @@ impl Objective {
         } else {
             None
         };
-        Some((Evaluation { one_bounce, two_bounce, penalty, cond, total }, grad))
+        Some((
+            Evaluation {
+                one_bounce,
+                two_bounce,
+                penalty,
+                cond,
+                total,
+            },
+            grad,
+        ))
     }
 }
 
@@ -278,13 +296,21 @@ impl Objective {
     /// one bounce `e_a w_b - A[:, a] u_b - B[:, a] v_b` with `A = T diag(v) P`,
     /// `B = T diag(u) P`; second bounce (compressed) `e_a w_b - A[:, a] u_b -
     /// 2 T diag(u o P[:, a]) M[:, b]` with `A = T diag(h) P`, `M = P Y P^T`.
-    pub fn residuals(&self, t: &DMatrix<f64>, want_jacobian: bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
+    pub fn residuals(
+        &self,
+        t: &DMatrix<f64>,
+        want_jacobian: bool,
+    ) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
         let m = self.m;
         let mm = m * m;
         let p = t.clone().try_inverse()?;
         let rows = self.residual_count();
         let mut res = DVector::<f64>::zeros(rows);
-        let mut jac = if want_jacobian { Some(DMatrix::<f64>::zeros(rows, mm)) } else { None };
+        let mut jac = if want_jacobian {
+            Some(DMatrix::<f64>::zeros(rows, mm))
+        } else {
+            None
+        };
         let mut row = 0;
         // Small m x m products are written as loops: for m <= 12 a general GEMM spends more
         // time packing than multiplying.
@@ -310,7 +336,8 @@ impl Objective {
                     let (am, bm) = (a_mat.as_slice(), b_mat.as_slice());
                     for b in 0..m {
                         for a in 0..m {
-                            let col = &mut js[(a + b * m) * rows + row..(a + b * m) * rows + row + m];
+                            let col =
+                                &mut js[(a + b * m) * rows + row..(a + b * m) * rows + row + m];
                             let (ama, bma) = (&am[a * m..(a + 1) * m], &bm[a * m..(a + 1) * m]);
                             for g in 0..m {
                                 col[g] = -s1 * (ama[g] * u[b] + bma[g] * v[b]);
@@ -372,7 +399,8 @@ impl Objective {
                             for b in 0..m {
                                 for a in 0..m {
                                     let base = (a + b * m) * m;
-                                    let col = &mut js[(a + b * m) * rows + row..(a + b * m) * rows + row + m];
+                                    let col = &mut js
+                                        [(a + b * m) * rows + row..(a + b * m) * rows + row + m];
                                     let ama = &am[a * m..(a + 1) * m];
                                     for g in 0..m {
                                         col[g] = -s2 * (ama[g] * u[b] + x[base + g]);
@@ -382,7 +410,7 @@ impl Objective {
                             }
                         }
                         self.apply_metric(&mut res, jac.as_mut(), row);
-                row += m;
+                        row += m;
                     }
                 }
                 PairInputs::Explicit { left, right } => {
@@ -406,14 +434,16 @@ impl Objective {
                                     let mut col = j.column_mut(a + b * m);
                                     for g in 0..m {
                                         col[row + g] = -s2
-                                            * (a_mat[(g, a)] * u[b] + c_mat[(g, a)] * vl[b] + b_mat[(g, a)] * vr[b]);
+                                            * (a_mat[(g, a)] * u[b]
+                                                + c_mat[(g, a)] * vl[b]
+                                                + b_mat[(g, a)] * vr[b]);
                                     }
                                     col[row + a] += s2 * w[b];
                                 }
                             }
                         }
                         self.apply_metric(&mut res, jac.as_mut(), row);
-                row += m;
+                        row += m;
                     }
                 }
             }
@@ -432,13 +462,18 @@ impl Objective {
             res[row] = sr * excess;
             if let Some(j) = jac.as_mut() {
                 let (uu, vt) = (svd.u.as_ref()?, svd.v_t.as_ref()?);
-                let dlog = uu.column(imax) * vt.row(imax) / smax - uu.column(imin) * vt.row(imin) / smin;
+                let dlog =
+                    uu.column(imax) * vt.row(imax) / smax - uu.column(imin) * vt.row(imin) / smin;
                 for (c, x) in dlog.iter().enumerate() {
                     j[(row, c)] = sr * x;
                 }
             }
         }
-        if res.iter().any(|x| !x.is_finite()) || jac.as_ref().is_some_and(|j| j.iter().any(|x| !x.is_finite())) {
+        if res.iter().any(|x| !x.is_finite())
+            || jac
+                .as_ref()
+                .is_some_and(|j| j.iter().any(|x| !x.is_finite()))
+        {
             return None;
         }
         Some((res, jac))
@@ -512,8 +547,6 @@ fn residual(t: &DMatrix<f64>, w: &[f64], c: &[f64]) -> Vec<f64> {
     r
 }
 
-
-
 /// Penalty strength rho. Costs are relative energies (typically 1e-5..1e-2), so rho = 10
 /// makes exceeding `max_cond` by 1 % cost about 1e-3, more than any residual gain seen, while
 /// leaving the objective smooth enough for L-BFGS.
@@ -536,5 +569,9 @@ fn row_sums(x: &DMatrix<f64>) -> DVector<f64> {
 pub fn condition_number(t: &DMatrix<f64>) -> f64 {
     let sv = t.clone().svd(false, false).singular_values;
     let (smax, smin) = (sv.max(), sv.min());
-    if smin > 0.0 { smax / smin } else { f64::INFINITY }
+    if smin > 0.0 {
+        smax / smin
+    } else {
+        f64::INFINITY
+    }
 }

@@ -15,9 +15,9 @@
 //! ordered pairs through the factor of S, see [`crate::signals::pair_factors`]) compresses to
 //! m(m+1)/2 + m virtual pairs per light (44 at m = 8), each a symmetric m x m matrix Y.
 
+use super::FitData;
 use super::direct::scale_rows;
 use super::objective::{Objective, OneBounceBlock, PairInputs, TwoBounceBlock};
-use super::FitData;
 use crate::pca::compress_columns;
 use nalgebra::DMatrix;
 
@@ -30,7 +30,10 @@ pub fn reduced_objective(data: &FitData) -> Objective {
     let tt = target_map.transpose();
     let m = q.ncols();
     let b = &qt * data.materials;
-    let pair_coeffs = data.pairs.as_ref().map(|(l, r)| (&qt * l, &qt * r, l.component_mul(r)));
+    let pair_coeffs = data
+        .pairs
+        .as_ref()
+        .map(|(l, r)| (&qt * l, &qt * r, l.component_mul(r)));
     let mut one = Vec::new();
     let mut two = Vec::new();
     for e in data.lights.column_iter() {
@@ -48,7 +51,9 @@ pub fn reduced_objective(data: &FitData) -> Objective {
             let packed = pack_pairs(bl, br);
             let l = compress_columns(&stack(&packed, &c2));
             let np = packed.nrows();
-            let ys = (0..l.ncols()).map(|k| unpack_symmetric(m, l.column(k).rows(0, np).as_slice())).collect();
+            let ys = (0..l.ncols())
+                .map(|k| unpack_symmetric(m, l.column(k).rows(0, np).as_slice()))
+                .collect();
             two.push(TwoBounceBlock {
                 light,
                 inputs: PairInputs::Compressed { ys },

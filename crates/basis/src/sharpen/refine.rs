@@ -15,10 +15,10 @@ use super::objective::{Evaluation, Objective};
 use argmin::core::{CostFunction, Error, Executor, Gradient, State};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
-use nalgebra::{DMatrix, DVector};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
-use nalgebra::storage::Owned;
 use nalgebra::Dyn;
+use nalgebra::storage::Owned;
+use nalgebra::{DMatrix, DVector};
 use std::cell::RefCell;
 
 /// Settings of one L-BFGS run.
@@ -37,7 +37,12 @@ pub struct RefineOptions {
 
 impl Default for RefineOptions {
     fn default() -> Self {
-        RefineOptions { max_iters: 400, tol_grad: 1e-11, tol_cost: 1e-15, memory: 12 }
+        RefineOptions {
+            max_iters: 400,
+            tol_grad: 1e-11,
+            tol_cost: 1e-15,
+            memory: 12,
+        }
     }
 }
 
@@ -92,13 +97,23 @@ impl Gradient for Problem<'_> {
 
 /// Minimise `objective` from `start` with L-BFGS (argmin). Returns the best T visited, its
 /// evaluation and the iterations run; `None` if the start itself is singular.
-pub fn refine_lbfgs(objective: &Objective, start: &DMatrix<f64>, opts: &RefineOptions) -> Option<(DMatrix<f64>, Evaluation, u64)> {
+pub fn refine_lbfgs(
+    objective: &Objective,
+    start: &DMatrix<f64>,
+    opts: &RefineOptions,
+) -> Option<(DMatrix<f64>, Evaluation, u64)> {
     let (start_eval, _) = objective.evaluate(start, false)?;
     let best = RefCell::new(None);
-    let problem = Problem { objective, best: &best };
+    let problem = Problem {
+        objective,
+        best: &best,
+    };
     let init = DVector::from_column_slice(start.as_slice());
     problem.record(start_eval.total, &init);
-    let problem = Problem { objective, best: &best };
+    let problem = Problem {
+        objective,
+        best: &best,
+    };
     let mut iters = 0;
     let solver = LBFGS::new(MoreThuenteLineSearch::new(), opts.memory)
         .with_tolerance_grad(opts.tol_grad)
@@ -130,7 +145,10 @@ pub struct LmOptions {
 
 impl Default for LmOptions {
     fn default() -> Self {
-        LmOptions { patience: 4, tol: 1e-12 }
+        LmOptions {
+            patience: 4,
+            tol: 1e-12,
+        }
     }
 }
 
@@ -173,21 +191,34 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for LmProblem<'_> {
                 }
                 Some(r)
             }
-            None => Some(DVector::from_element(self.objective.residual_count(), SINGULAR_RESIDUAL)),
+            None => Some(DVector::from_element(
+                self.objective.residual_count(),
+                SINGULAR_RESIDUAL,
+            )),
         }
     }
 
     fn jacobian(&self) -> Option<DMatrix<f64>> {
-        self.objective.residuals(&self.matrix(), true).and_then(|(_, j)| j)
+        self.objective
+            .residuals(&self.matrix(), true)
+            .and_then(|(_, j)| j)
     }
 }
 
 /// Minimise `objective` from `start` with the `levenberg-marquardt` crate (MINPACK). Returns
 /// the best T visited, its evaluation and the number of residual evaluations.
-pub fn refine_minpack(objective: &Objective, start: &DMatrix<f64>, opts: &LmOptions) -> Option<(DMatrix<f64>, Evaluation, u64)> {
+pub fn refine_minpack(
+    objective: &Objective,
+    start: &DMatrix<f64>,
+    opts: &LmOptions,
+) -> Option<(DMatrix<f64>, Evaluation, u64)> {
     objective.evaluate(start, false)?;
     let best = RefCell::new(None);
-    let problem = LmProblem { objective, params: DVector::from_column_slice(start.as_slice()), best: &best };
+    let problem = LmProblem {
+        objective,
+        params: DVector::from_column_slice(start.as_slice()),
+        best: &best,
+    };
     let (_, report) = LevenbergMarquardt::new()
         .with_ftol(opts.tol)
         .with_xtol(opts.tol)
@@ -203,7 +234,11 @@ pub fn refine_minpack(objective: &Objective, start: &DMatrix<f64>, opts: &LmOpti
 /// Minimise `objective` from `start` with Levenberg-Marquardt on the normal equations.
 /// Returns the best T, its evaluation and the number of Jacobians computed; `None` if the
 /// start is singular. Deterministic: no randomness, no threads.
-pub fn refine(objective: &Objective, start: &DMatrix<f64>, opts: &LmOptions) -> Option<(DMatrix<f64>, Evaluation, u64)> {
+pub fn refine(
+    objective: &Objective,
+    start: &DMatrix<f64>,
+    opts: &LmOptions,
+) -> Option<(DMatrix<f64>, Evaluation, u64)> {
     let m = objective.m;
     let np = m * m;
     let max_iters = (opts.patience * (np + 1)).max(1);
@@ -236,14 +271,22 @@ pub fn refine(objective: &Objective, start: &DMatrix<f64>, opts: &LmOptions) -> 
         let x_new = &x + &step;
         evaluations += 1;
         let trial = objective.residuals(&as_t(&x_new), false);
-        let new_cost = trial.as_ref().map_or(f64::INFINITY, |(rn, _)| rn.norm_squared());
+        let new_cost = trial
+            .as_ref()
+            .map_or(f64::INFINITY, |(rn, _)| rn.norm_squared());
         // predicted reduction of ||r||^2 by the linear model: -(2 g.d + d^T JtJ d)
         let predicted = -(2.0 * g.dot(&step) + step.dot(&(&jtj * &step)));
-        let rho = if predicted > 0.0 { (cost - new_cost) / predicted } else { -1.0 };
+        let rho = if predicted > 0.0 {
+            (cost - new_cost) / predicted
+        } else {
+            -1.0
+        };
         if rho > 0.0 && new_cost.is_finite() {
             let improvement = cost - new_cost;
             x = x_new;
-            let Some((rn, Some(jn))) = objective.residuals(&as_t(&x), true) else { break };
+            let Some((rn, Some(jn))) = objective.residuals(&as_t(&x), true) else {
+                break;
+            };
             r = rn;
             j = jn;
             jacobians += 1;

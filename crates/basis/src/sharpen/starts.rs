@@ -32,7 +32,11 @@ pub fn scale_columns(objective: &Objective, v: &DMatrix<f64>) -> Option<DMatrix<
     }
     let gamma = normal.cholesky()?.solve(&rhs);
     let top = gamma.amax();
-    if !(top > 0.0) || gamma.iter().any(|x| !x.is_finite() || x.abs() < 1e-12 * top) {
+    if !(top > 0.0)
+        || gamma
+            .iter()
+            .any(|x| !x.is_finite() || x.abs() < 1e-12 * top)
+    {
         return None;
     }
     let mut t = v.clone();

@@ -25,7 +25,9 @@ pub fn materials(q: usize, seed: u64) -> DMatrix<f64> {
         let bump: f64 = rng.random_range(-0.2..0.3);
         for i in 0..N {
             let x = wavelength(i);
-            let v = base + amp / (1.0 + (-(x - edge) / width).exp()) + bump * (-((x - bump_at) / bump_w).powi(2)).exp();
+            let v = base
+                + amp / (1.0 + (-(x - edge) / width).exp())
+                + bump * (-((x - bump_at) / bump_w).powi(2)).exp();
             s[(i, c)] = v.clamp(0.02, 0.98);
         }
     }
@@ -42,7 +44,11 @@ pub fn lights() -> DMatrix<f64> {
             _ => {
                 let broad = 0.3 + 0.5 * (-((x - 590.0) / 70.0).powi(2)).exp();
                 let spikes = [(440.0, 2.0), (550.0, 3.0), (580.0, 1.5)];
-                broad + spikes.iter().map(|(w, a)| a * (-((x - w) / 6.0).powi(2)).exp()).sum::<f64>()
+                broad
+                    + spikes
+                        .iter()
+                        .map(|(w, a)| a * (-((x - w) / 6.0).powi(2)).exp())
+                        .sum::<f64>()
             }
         }
     })

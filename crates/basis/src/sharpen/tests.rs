@@ -1,16 +1,16 @@
 //! Cross-checks of the sharpening pieces against each other and against brute force.
 
+use super::FitData;
 use super::closed_form::{closed_form_one_light, least_squares_bound};
 use super::direct::direct_objective;
 use super::drew_finlayson::df_directions;
 use super::objective::Objective;
 use super::reduced::reduced_objective;
-use super::refine::{refine, refine_lbfgs, refine_minpack, LmOptions, RefineOptions};
+use super::refine::{LmOptions, RefineOptions, refine, refine_lbfgs, refine_minpack};
 use super::starts::{box_directions, equal_bands, scale_columns};
-use super::test_data::{lights, materials, N};
-use super::FitData;
+use super::test_data::{N, lights, materials};
 use crate::pca::pca_basis;
-use crate::signals::{pair_factors, pca_signals, sample_pairs, SecondBouncePairs};
+use crate::signals::{SecondBouncePairs, pair_factors, pca_signals, sample_pairs};
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -24,7 +24,12 @@ struct Setup {
 
 fn setup(m: usize, nmat: usize, light_cols: &[usize], pairs: Option<SecondBouncePairs>) -> Setup {
     let all = lights();
-    let e = DMatrix::from_columns(&light_cols.iter().map(|&c| all.column(c)).collect::<Vec<_>>());
+    let e = DMatrix::from_columns(
+        &light_cols
+            .iter()
+            .map(|&c| all.column(c))
+            .collect::<Vec<_>>(),
+    );
     let s = materials(nmat, 11);
     let signals = pca_signals(&e, &s, pairs.as_ref(), 0.5);
     let (q, _) = pca_basis(&signals, m).unwrap();
@@ -33,13 +38,26 @@ fn setup(m: usize, nmat: usize, light_cols: &[usize], pairs: Option<SecondBounce
 }
 
 fn data<'a>(s: &'a Setup, max_cond: f64) -> FitData<'a> {
-    FitData { q: &s.q, lights: &s.e, materials: &s.s, pairs: s.pairs.clone(), two_bounce_weight: 0.5, max_cond, spectral_weight: None }
+    FitData {
+        q: &s.q,
+        lights: &s.e,
+        materials: &s.s,
+        pairs: s.pairs.clone(),
+        two_bounce_weight: 0.5,
+        max_cond,
+        spectral_weight: None,
+    }
 }
 
 /// A smooth positive spectral weight (like an observer's sensitivity).
 fn weighted<'a>(s: &'a Setup, max_cond: f64) -> FitData<'a> {
-    let w = (0..N).map(|i| 0.05 + (-((i as f64 - 15.0) / 7.0).powi(2)).exp()).collect();
-    FitData { spectral_weight: Some(w), ..data(s, max_cond) }
+    let w = (0..N)
+        .map(|i| 0.05 + (-((i as f64 - 15.0) / 7.0).powi(2)).exp())
+        .collect();
+    FitData {
+        spectral_weight: Some(w),
+        ..data(s, max_cond)
+    }
 }
 
 fn box_start(obj: &Objective, q: &DMatrix<f64>) -> DMatrix<f64> {
@@ -66,15 +84,25 @@ fn check_gradient(obj: &Objective, t: &DMatrix<f64>) {
         tp[idx] += h;
         let mut tm = t.clone();
         tm[idx] -= h;
-        let fd = (obj.evaluate(&tp, false).unwrap().0.total - obj.evaluate(&tm, false).unwrap().0.total) / (2.0 * h);
+        let fd = (obj.evaluate(&tp, false).unwrap().0.total
+            - obj.evaluate(&tm, false).unwrap().0.total)
+            / (2.0 * h);
         worst = worst.max((fd - g[idx]).abs() / g.amax());
     }
-    assert!(worst < 1e-6, "gradient differs from central differences by {worst:e} of its largest entry");
+    assert!(
+        worst < 1e-6,
+        "gradient differs from central differences by {worst:e} of its largest entry"
+    );
 }
 
 #[test]
 fn gradient_matches_finite_differences_one_and_two_bounces_direct_and_reduced() {
-    let st = setup(5, 25, &[0, 2], Some(SecondBouncePairs::Sampled(sample_pairs(25, 60, 3))));
+    let st = setup(
+        5,
+        25,
+        &[0, 2],
+        Some(SecondBouncePairs::Sampled(sample_pairs(25, 60, 3))),
+    );
     for (name, obj) in [
         ("direct", direct_objective(&data(&st, 1e6))),
         ("reduced", reduced_objective(&data(&st, 1e6))),
@@ -93,34 +121,49 @@ fn gradient_of_the_conditioning_penalty_matches_finite_differences() {
     let obj = reduced_objective(&data(&st, 1.5));
     let t = perturbed(&box_start(&obj, &st.q), 0.05, 2);
     let (ev, _) = obj.evaluate(&t, false).unwrap();
-    assert!(ev.penalty > 0.0, "penalty should be active at cond {}", ev.cond);
+    assert!(
+        ev.penalty > 0.0,
+        "penalty should be active at cond {}",
+        ev.cond
+    );
     check_gradient(&obj, &t);
 }
 
 #[test]
 fn reduced_cost_equals_direct_cost_for_any_t() {
-    let st = setup(6, 80, &[0, 1, 2], Some(SecondBouncePairs::Sampled(sample_pairs(80, 500, 9))));
+    let st = setup(
+        6,
+        80,
+        &[0, 1, 2],
+        Some(SecondBouncePairs::Sampled(sample_pairs(80, 500, 9))),
+    );
     for make in [data, weighted] {
-    let direct = direct_objective(&make(&st, 100.0));
-    let reduced = reduced_objective(&make(&st, 100.0));
-    // 12 virtual materials per light instead of 80; 27 virtual pairs instead of 500
-    assert_eq!(reduced.one[0].materials.ncols(), 12);
-    if let super::objective::PairInputs::Compressed { ys } = &reduced.two[0].inputs {
-        assert_eq!(ys.len(), 27);
-    } else {
-        panic!("reduced second bounce should be compressed");
-    }
-    let t0 = box_start(&direct, &st.q);
-    for seed in 0..5 {
-        let t = perturbed(&t0, 0.1, seed);
-        let (d, gd) = direct.evaluate(&t, true).unwrap();
-        let (r, gr) = reduced.evaluate(&t, true).unwrap();
-        assert!(rel(d.one_bounce, r.one_bounce) < 1e-9, "one bounce {d:?} vs {r:?}");
-        assert!(rel(d.two_bounce, r.two_bounce) < 1e-9, "two bounce {d:?} vs {r:?}");
-        assert!(rel(d.total, r.total) < 1e-9);
-        let (gd, gr) = (gd.unwrap(), gr.unwrap());
-        assert!((&gd - &gr).norm() < 1e-8 * gd.norm());
-    }
+        let direct = direct_objective(&make(&st, 100.0));
+        let reduced = reduced_objective(&make(&st, 100.0));
+        // 12 virtual materials per light instead of 80; 27 virtual pairs instead of 500
+        assert_eq!(reduced.one[0].materials.ncols(), 12);
+        if let super::objective::PairInputs::Compressed { ys } = &reduced.two[0].inputs {
+            assert_eq!(ys.len(), 27);
+        } else {
+            panic!("reduced second bounce should be compressed");
+        }
+        let t0 = box_start(&direct, &st.q);
+        for seed in 0..5 {
+            let t = perturbed(&t0, 0.1, seed);
+            let (d, gd) = direct.evaluate(&t, true).unwrap();
+            let (r, gr) = reduced.evaluate(&t, true).unwrap();
+            assert!(
+                rel(d.one_bounce, r.one_bounce) < 1e-9,
+                "one bounce {d:?} vs {r:?}"
+            );
+            assert!(
+                rel(d.two_bounce, r.two_bounce) < 1e-9,
+                "two bounce {d:?} vs {r:?}"
+            );
+            assert!(rel(d.total, r.total) < 1e-9);
+            let (gd, gr) = (gd.unwrap(), gr.unwrap());
+            assert!((&gd - &gr).norm() < 1e-8 * gd.norm());
+        }
     }
 }
 
@@ -130,8 +173,14 @@ fn all_pairs_reduction_equals_the_sum_over_every_ordered_pair() {
     let all_list = sample_pairs(nmat, usize::MAX, 0);
     assert_eq!(all_list.len(), nmat * nmat);
     let explicit = setup(5, nmat, &[0, 2], Some(SecondBouncePairs::Sampled(all_list)));
-    let factored = Setup { pairs: Some(pair_factors(&explicit.s, &SecondBouncePairs::All)), ..setup(5, nmat, &[0, 2], None) };
-    let factored = Setup { q: explicit.q.clone(), ..factored };
+    let factored = Setup {
+        pairs: Some(pair_factors(&explicit.s, &SecondBouncePairs::All)),
+        ..setup(5, nmat, &[0, 2], None)
+    };
+    let factored = Setup {
+        q: explicit.q.clone(),
+        ..factored
+    };
     let direct = direct_objective(&data(&explicit, 100.0));
     let reduced = reduced_objective(&data(&factored, 100.0));
     let t0 = box_start(&direct, &explicit.q);
@@ -139,39 +188,89 @@ fn all_pairs_reduction_equals_the_sum_over_every_ordered_pair() {
         let t = perturbed(&t0, 0.1, seed);
         let d = direct.evaluate(&t, false).unwrap().0;
         let r = reduced.evaluate(&t, false).unwrap().0;
-        assert!(rel(d.two_bounce, r.two_bounce) < 1e-9, "{} vs {}", d.two_bounce, r.two_bounce);
+        assert!(
+            rel(d.two_bounce, r.two_bounce) < 1e-9,
+            "{} vs {}",
+            d.two_bounce,
+            r.two_bounce
+        );
         assert!(rel(d.total, r.total) < 1e-9);
     }
 }
 
 #[test]
 fn reduced_and_direct_reach_the_same_minimum_from_the_same_start() {
-    let st = setup(5, 60, &[0, 2], Some(SecondBouncePairs::Sampled(sample_pairs(60, 300, 4))));
+    let st = setup(
+        5,
+        60,
+        &[0, 2],
+        Some(SecondBouncePairs::Sampled(sample_pairs(60, 300, 4))),
+    );
     let direct = direct_objective(&data(&st, 100.0));
     let reduced = reduced_objective(&data(&st, 100.0));
     let start = box_start(&direct, &st.q);
     let s0 = direct.evaluate(&start, false).unwrap().0.total;
-    let lm = LmOptions { patience: 50, ..LmOptions::default() };
+    let lm = LmOptions {
+        patience: 50,
+        ..LmOptions::default()
+    };
     let (_, d, _) = refine(&direct, &start, &lm).unwrap();
     let (_, r, _) = refine(&reduced, &start, &lm).unwrap();
-    assert!(d.total < 0.5 * s0, "the solve should improve on the start: {s0} -> {}", d.total);
-    assert!(rel(d.total, r.total) < 1e-6, "LM: direct {} vs reduced {}", d.total, r.total);
+    assert!(
+        d.total < 0.5 * s0,
+        "the solve should improve on the start: {s0} -> {}",
+        d.total
+    );
+    assert!(
+        rel(d.total, r.total) < 1e-6,
+        "LM: direct {} vs reduced {}",
+        d.total,
+        r.total
+    );
     // the MINPACK implementation (levenberg-marquardt crate) agrees on both
     let (_, dm, _) = refine_minpack(&direct, &start, &lm).unwrap();
     let (_, rm, _) = refine_minpack(&reduced, &start, &lm).unwrap();
-    assert!(rel(dm.total, rm.total) < 1e-6, "MINPACK: direct {} vs reduced {}", dm.total, rm.total);
-    assert!(rel(dm.total, d.total) < 1e-6, "MINPACK {} vs LM {}", dm.total, d.total);
+    assert!(
+        rel(dm.total, rm.total) < 1e-6,
+        "MINPACK: direct {} vs reduced {}",
+        dm.total,
+        rm.total
+    );
+    assert!(
+        rel(dm.total, d.total) < 1e-6,
+        "MINPACK {} vs LM {}",
+        dm.total,
+        d.total
+    );
     // L-BFGS on the gradient path reaches the same minimum (looser: first-order method)
-    let opts = RefineOptions { max_iters: 5000, ..RefineOptions::default() };
+    let opts = RefineOptions {
+        max_iters: 5000,
+        ..RefineOptions::default()
+    };
     let (_, dl, _) = refine_lbfgs(&direct, &start, &opts).unwrap();
     let (_, rl, _) = refine_lbfgs(&reduced, &start, &opts).unwrap();
-    assert!(rel(dl.total, rl.total) < 1e-4, "L-BFGS: direct {} vs reduced {}", dl.total, rl.total);
-    assert!(rel(dl.total, d.total) < 1e-3, "L-BFGS {} vs LM {}", dl.total, d.total);
+    assert!(
+        rel(dl.total, rl.total) < 1e-4,
+        "L-BFGS: direct {} vs reduced {}",
+        dl.total,
+        rl.total
+    );
+    assert!(
+        rel(dl.total, d.total) < 1e-3,
+        "L-BFGS {} vs LM {}",
+        dl.total,
+        d.total
+    );
 }
 
 #[test]
 fn jacobian_matches_finite_differences_and_residuals_match_the_cost() {
-    let st = setup(4, 20, &[0, 2], Some(SecondBouncePairs::Sampled(sample_pairs(20, 40, 3))));
+    let st = setup(
+        4,
+        20,
+        &[0, 2],
+        Some(SecondBouncePairs::Sampled(sample_pairs(20, 40, 3))),
+    );
     for max_cond in [1e6, 1.3] {
         for obj in [
             direct_objective(&data(&st, max_cond)),
@@ -183,7 +282,12 @@ fn jacobian_matches_finite_differences_and_residuals_match_the_cost() {
             let (r, j) = obj.residuals(&t, true).unwrap();
             let j = j.unwrap();
             let ev = obj.evaluate(&t, false).unwrap().0;
-            assert!(rel(r.norm_squared(), ev.total) < 1e-12, "{} vs {}", r.norm_squared(), ev.total);
+            assert!(
+                rel(r.norm_squared(), ev.total) < 1e-12,
+                "{} vs {}",
+                r.norm_squared(),
+                ev.total
+            );
             assert_eq!(max_cond < 2.0, ev.penalty > 0.0);
             let h = 1e-6 * t.amax();
             let mut worst: f64 = 0.0;
@@ -192,7 +296,9 @@ fn jacobian_matches_finite_differences_and_residuals_match_the_cost() {
                 tp[idx] += h;
                 let mut tm = t.clone();
                 tm[idx] -= h;
-                let fd = (obj.residuals(&tp, false).unwrap().0 - obj.residuals(&tm, false).unwrap().0) / (2.0 * h);
+                let fd = (obj.residuals(&tp, false).unwrap().0
+                    - obj.residuals(&tm, false).unwrap().0)
+                    / (2.0 * h);
                 worst = worst.max((fd - j.column(idx)).amax() / j.amax());
             }
             assert!(worst < 1e-6, "Jacobian off by {worst:e}");
@@ -207,14 +313,33 @@ fn closed_form_reaches_the_least_squares_bound_and_nothing_beats_it() {
     let block = &obj.one[0];
     let bound = least_squares_bound(block).unwrap() * obj.one_scale;
     let (t, exact) = closed_form_one_light(&obj, block).unwrap();
-    assert!(exact, "the synthetic fluorescent light should give a real spectrum of K");
+    assert!(
+        exact,
+        "the synthetic fluorescent light should give a real spectrum of K"
+    );
     let cf = obj.evaluate(&t, false).unwrap().0;
-    assert!(rel(cf.one_bounce, bound) < 1e-9, "closed form {} vs bound {bound}", cf.one_bounce);
+    assert!(
+        rel(cf.one_bounce, bound) < 1e-9,
+        "closed form {} vs bound {bound}",
+        cf.one_bounce
+    );
     // The direct objective agrees, and L-BFGS from a box start cannot go below the bound.
     let direct = direct_objective(&data(&st, 1e9));
     assert!(rel(direct.evaluate(&t, false).unwrap().0.one_bounce, bound) < 1e-9);
-    let (_, lb, _) = refine(&obj, &box_start(&obj, &st.q), &LmOptions { patience: 50, ..Default::default() }).unwrap();
-    assert!(lb.one_bounce >= bound * (1.0 - 1e-9), "L-BFGS {} below the bound {bound}", lb.one_bounce);
+    let (_, lb, _) = refine(
+        &obj,
+        &box_start(&obj, &st.q),
+        &LmOptions {
+            patience: 50,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        lb.one_bounce >= bound * (1.0 - 1e-9),
+        "L-BFGS {} below the bound {bound}",
+        lb.one_bounce
+    );
     // the least-squares scaling of the closed-form directions is the closed form itself
     let rescaled = scale_columns(&obj, &t).unwrap();
     assert!(rel(obj.evaluate(&rescaled, false).unwrap().0.one_bounce, bound) < 1e-8);
@@ -226,13 +351,24 @@ fn permuting_columns_is_the_only_symmetry() {
     let obj = reduced_objective(&data(&st, 1e9));
     let t = perturbed(&box_start(&obj, &st.q), 0.05, 7);
     let base = obj.evaluate(&t, false).unwrap().0;
-    let perm = DMatrix::from_columns(&[t.column(3), t.column(0), t.column(4), t.column(1), t.column(2)]);
+    let perm = DMatrix::from_columns(&[
+        t.column(3),
+        t.column(0),
+        t.column(4),
+        t.column(1),
+        t.column(2),
+    ]);
     let permuted = obj.evaluate(&perm, false).unwrap().0;
     assert!(rel(base.total, permuted.total) < 1e-12);
     let mut scaled = t.clone();
     scaled.column_mut(2).scale_mut(1.3);
     let s = obj.evaluate(&scaled, false).unwrap().0;
-    assert!(rel(base.total, s.total) > 1e-3, "column scaling must change the fit: {} vs {}", base.total, s.total);
+    assert!(
+        rel(base.total, s.total) > 1e-3,
+        "column scaling must change the fit: {} vs {}",
+        base.total,
+        s.total
+    );
     let flipped = -t.clone();
     assert!(rel(base.total, obj.evaluate(&flipped, false).unwrap().0.total) > 1e-3);
 }
@@ -262,15 +398,18 @@ fn drew_finlayson_directions_maximise_the_energy_in_their_interval() {
     let fraction = |t: &nalgebra::DVector<f64>, lo: f64, hi: f64| {
         let spec = &st.q * t;
         let total: f64 = spec.iter().map(|x| x * x).sum();
-        let inside: f64 =
-            (0..N).filter(|&i| grid.wavelength(i) >= lo && grid.wavelength(i) < hi).map(|i| spec[i] * spec[i]).sum();
+        let inside: f64 = (0..N)
+            .filter(|&i| grid.wavelength(i) >= lo && grid.wavelength(i) < hi)
+            .map(|i| spec[i] * spec[i])
+            .sum();
         inside / total
     };
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     for (k, &(lo, hi)) in intervals.iter().take(5).enumerate() {
         let best = fraction(&v.column(k).into_owned(), lo, hi);
         for _ in 0..200 {
-            let other = v.column(k).into_owned() + nalgebra::DVector::from_fn(6, |_, _| rng.random_range(-0.2..0.2));
+            let other = v.column(k).into_owned()
+                + nalgebra::DVector::from_fn(6, |_, _| rng.random_range(-0.2..0.2));
             assert!(fraction(&other, lo, hi) <= best + 1e-12);
         }
     }
@@ -296,7 +435,9 @@ fn spectral_weight_measures_the_weighted_error_of_the_full_spectrum() {
             for s in st.s.column_iter() {
                 let v = &p * (st.q.transpose() * s);
                 let sharp = &st.q * (t * u.component_mul(&v));
-                total += (0..N).map(|i| w[i] * (sharp[i] - e[i] * s[i]).powi(2)).sum::<f64>();
+                total += (0..N)
+                    .map(|i| w[i] * (sharp[i] - e[i] * s[i]).powi(2))
+                    .sum::<f64>();
             }
         }
         total
@@ -306,5 +447,8 @@ fn spectral_weight_measures_the_weighted_error_of_the_full_spectrum() {
     let e1 = obj.evaluate(&t, false).unwrap().0.one_bounce;
     let e2 = obj.evaluate(&t2, false).unwrap().0.one_bounce;
     let diff_obj = (e1 - e2) / obj.one_scale;
-    assert!(rel(diff_brute, diff_obj) < 1e-7, "{diff_brute} vs {diff_obj}");
+    assert!(
+        rel(diff_brute, diff_obj) < 1e-7,
+        "{diff_brute} vs {diff_obj}"
+    );
 }

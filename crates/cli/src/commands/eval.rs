@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use sharp_basis::evaluate::{
-    evaluate, Baseline, EvalOptions, LabReference, DEFAULT_PAIR_SEED, DEFAULT_TWO_BOUNCE_PAIRS,
+    Baseline, DEFAULT_PAIR_SEED, DEFAULT_TWO_BOUNCE_PAIRS, EvalOptions, LabReference, evaluate,
 };
 use sharp_basis::{BounceErrors, LightErrors};
 use sharp_bundle::Bundle;
@@ -61,22 +61,37 @@ struct EvalReport {
 
 /// Runs `sharp eval`.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let bundle = Bundle::read(&args.bundle).with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
+    let bundle = Bundle::read(&args.bundle)
+        .with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
     let basis = bundle.basis().clone();
     let grid = basis.grid;
     let observer = Observer::by_name(bundle.observer(), &grid)
         .map_err(|e| anyhow::anyhow!("{}: bundle observer: {e}", args.bundle.display()))?;
     let lab_reference = match &args.lab_reference {
-        Some(s) => s.parse::<LabReference>().map_err(|e| anyhow::anyhow!("--lab-reference: {e}"))?,
-        None => bundle.report().lab_reference.parse::<LabReference>().unwrap_or_default(),
+        Some(s) => s
+            .parse::<LabReference>()
+            .map_err(|e| anyhow::anyhow!("--lab-reference: {e}"))?,
+        None => bundle
+            .report()
+            .lab_reference
+            .parse::<LabReference>()
+            .unwrap_or_default(),
     };
     let lights = load_lights(&args.lights, &grid)?;
     let materials = load_materials(&args.materials, &grid)?;
 
-    let lights_not_in_fit: Vec<String> =
-        lights.names().into_iter().filter(|n| bundle.in_fit_light(n).is_none()).map(String::from).collect();
-    let materials_not_in_fit: Vec<String> =
-        materials.names().into_iter().filter(|n| bundle.in_fit_material(n).is_none()).map(String::from).collect();
+    let lights_not_in_fit: Vec<String> = lights
+        .names()
+        .into_iter()
+        .filter(|n| bundle.in_fit_light(n).is_none())
+        .map(String::from)
+        .collect();
+    let materials_not_in_fit: Vec<String> = materials
+        .names()
+        .into_iter()
+        .filter(|n| bundle.in_fit_material(n).is_none())
+        .map(String::from)
+        .collect();
     if !lights_not_in_fit.is_empty() {
         output::warn(format!(
             "{}: {} light(s) not in the bundle's fit (held out): {}",
@@ -95,16 +110,31 @@ pub fn run(args: Args) -> Result<ExitCode> {
     }
 
     let own_materials = materials.names().len() == bundle.materials().len()
-        && materials.names().iter().zip(bundle.materials()).all(|(a, b)| *a == b.name);
+        && materials
+            .names()
+            .iter()
+            .zip(bundle.materials())
+            .all(|(a, b)| *a == b.name);
     let explicit_pairs = (own_materials && args.seed.is_none() && args.pairs.is_none())
-        .then(|| bundle.two_bounce_pairs().iter().map(|&(j, k)| (j as usize, k as usize)).collect::<Vec<_>>())
+        .then(|| {
+            bundle
+                .two_bounce_pairs()
+                .iter()
+                .map(|&(j, k)| (j as usize, k as usize))
+                .collect::<Vec<_>>()
+        })
         .filter(|p| !p.is_empty());
     let opts = EvalOptions {
         lab_reference,
         two_bounce_pairs: args.pairs.unwrap_or(DEFAULT_TWO_BOUNCE_PAIRS),
         pair_seed: args.seed.unwrap_or(DEFAULT_PAIR_SEED),
         explicit_pairs,
-        baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::PcaLightMatrix, Baseline::Full],
+        baselines: vec![
+            Baseline::Rgb,
+            Baseline::Pca,
+            Baseline::PcaLightMatrix,
+            Baseline::Full,
+        ],
     };
     let spin = Spinner::new("evaluating");
     let per_light = evaluate(&basis, &lights, &materials, &observer, &opts)?;
@@ -140,7 +170,11 @@ fn name_list(names: &[String], max: usize) -> String {
     if names.len() <= max {
         names.join(", ")
     } else {
-        format!("{}, ... and {} more", names[..max].join(", "), names.len() - max)
+        format!(
+            "{}, ... and {} more",
+            names[..max].join(", "),
+            names.len() - max
+        )
     }
 }
 
@@ -181,7 +215,11 @@ pub(crate) struct Spinner(ProgressBar);
 impl Spinner {
     /// Starts a spinner with `message`.
     pub(crate) fn new(message: impl Into<String>) -> Spinner {
-        let bar = if std::io::stderr().is_terminal() { ProgressBar::new_spinner() } else { ProgressBar::hidden() };
+        let bar = if std::io::stderr().is_terminal() {
+            ProgressBar::new_spinner()
+        } else {
+            ProgressBar::hidden()
+        };
         if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} [{elapsed}]") {
             bar.set_style(style);
         }
@@ -202,7 +240,10 @@ impl Spinner {
 }
 
 fn stats_cells(b: &BounceErrors) -> String {
-    let one = format!("{:>7.3} {:>7.3} {:>7.3}", b.one_bounce.median, b.one_bounce.p99, b.one_bounce.max);
+    let one = format!(
+        "{:>7.3} {:>7.3} {:>7.3}",
+        b.one_bounce.median, b.one_bounce.p99, b.one_bounce.max
+    );
     let two = match &b.two_bounce {
         Some(t) => format!("{:>7.3} {:>7.3} {:>7.3}", t.median, t.p99, t.max),
         None => format!("{:>7} {:>7} {:>7}", "-", "-", "-"),
@@ -216,11 +257,26 @@ pub(crate) fn error_table(per_light: &[LightErrors], m: usize) -> String {
     let mut s = String::new();
     s.push_str(&format!(
         "{:<18} {:<16} {:>23} | {:>23}\n{:<18} {:<16} {:>7} {:>7} {:>7} | {:>7} {:>7} {:>7}\n",
-        "", "", "one bounce dE00", "two bounces dE00", "light", "representation", "median", "p99", "max", "median",
-        "p99", "max"
+        "",
+        "",
+        "one bounce dE00",
+        "two bounces dE00",
+        "light",
+        "representation",
+        "median",
+        "p99",
+        "max",
+        "median",
+        "p99",
+        "max"
     ));
     for l in per_light {
-        s.push_str(&format!("{:<18} {:<16} {}\n", l.light, format!("sharp m={m}"), stats_cells(&l.sharp)));
+        s.push_str(&format!(
+            "{:<18} {:<16} {}\n",
+            l.light,
+            format!("sharp m={m}"),
+            stats_cells(&l.sharp)
+        ));
         // The usual baselines in a fixed order, then any others by name.
         let known = ["rgb", "pca", "pca-light-matrix", "drew-finlayson", "full"];
         let others = l.baselines.keys().filter(|k| !known.contains(&k.as_str()));

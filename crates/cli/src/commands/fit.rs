@@ -5,14 +5,16 @@
 //! e.g. `target-de = 1.0`); the command line wins over the file, and relative file paths in
 //! the file are relative to the file's directory.
 
-use crate::commands::eval::{error_table, load_lights, load_materials, Spinner};
-use anyhow::{bail, Context, Result};
+use crate::commands::eval::{Spinner, error_table, load_lights, load_materials};
+use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
-use sharp_basis::auto_m::{auto_m, AutoMOptions, DEFAULT_TARGET_DE};
-use sharp_basis::evaluate::{evaluate, Baseline, EvalOptions, LabReference, DEFAULT_TWO_BOUNCE_PAIRS};
+use sharp_basis::auto_m::{AutoMOptions, DEFAULT_TARGET_DE, auto_m};
+use sharp_basis::evaluate::{
+    Baseline, DEFAULT_TWO_BOUNCE_PAIRS, EvalOptions, LabReference, evaluate,
+};
 use sharp_basis::pairs::two_bounce_pairs;
-use sharp_basis::{fit_basis, FitOptions, FitOutcome, FitReport, InputFile, Solver};
+use sharp_basis::{FitOptions, FitOutcome, FitReport, InputFile, Solver, fit_basis};
 use sharp_bundle::{Bundle, BundleOptions};
 use sharp_colour::Observer;
 use sharp_spectra::{Grid, SpectrumKind};
@@ -95,7 +97,8 @@ fn parse_m(s: &str) -> Result<MChoice> {
 }
 
 fn parse_solver(s: &str) -> Result<Solver> {
-    s.parse::<Solver>().map_err(|e| anyhow::anyhow!("--solver: {e}"))
+    s.parse::<Solver>()
+        .map_err(|e| anyhow::anyhow!("--solver: {e}"))
 }
 
 /// The keys of a `--config` TOML file: the command-line options under the same names.
@@ -121,27 +124,48 @@ struct FitConfig {
 /// left as written (a library name, or a path the loader will report as missing).
 fn relative_to(dir: &Path, spec: &str) -> String {
     let p = Path::new(spec);
-    if p.is_relative() && dir.join(p).exists() { dir.join(p).to_string_lossy().into_owned() } else { spec.to_string() }
+    if p.is_relative() && dir.join(p).exists() {
+        dir.join(p).to_string_lossy().into_owned()
+    } else {
+        spec.to_string()
+    }
 }
 
 /// Fills every option missing on the command line from `--config`.
 fn merge_config(mut args: Args) -> Result<Args> {
-    let Some(path) = args.config.clone() else { return Ok(args) };
-    let text = std::fs::read_to_string(&path).with_context(|| format!("{}: cannot read config", path.display()))?;
-    let cfg: FitConfig = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let Some(path) = args.config.clone() else {
+        return Ok(args);
+    };
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("{}: cannot read config", path.display()))?;
+    let cfg: FitConfig =
+        toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     if args.lights.is_empty() {
-        args.lights = cfg.lights.unwrap_or_default().iter().map(|s| relative_to(&dir, s)).collect();
+        args.lights = cfg
+            .lights
+            .unwrap_or_default()
+            .iter()
+            .map(|s| relative_to(&dir, s))
+            .collect();
     }
     if args.materials.is_empty() {
-        args.materials = cfg.materials.unwrap_or_default().iter().map(|s| relative_to(&dir, s)).collect();
+        args.materials = cfg
+            .materials
+            .unwrap_or_default()
+            .iter()
+            .map(|s| relative_to(&dir, s))
+            .collect();
     }
     if args.m.is_none() {
         args.m = match cfg.m {
             None => None,
             Some(toml::Value::Integer(i)) => Some(i.to_string()),
             Some(toml::Value::String(s)) => Some(s),
-            Some(other) => bail!("{}: `m` must be a whole number or \"auto\", got {other}", path.display()),
+            Some(other) => bail!(
+                "{}: `m` must be a whole number or \"auto\", got {other}",
+                path.display()
+            ),
         };
     }
     args.target_de = args.target_de.or(cfg.target_de);
@@ -154,7 +178,9 @@ fn merge_config(mut args: Args) -> Result<Args> {
     args.seed = args.seed.or(cfg.seed);
     args.pairs = args.pairs.or(cfg.pairs);
     if args.out.is_none() {
-        args.out = cfg.out.map(|o| if o.is_relative() { dir.join(o) } else { o });
+        args.out = cfg
+            .out
+            .map(|o| if o.is_relative() { dir.join(o) } else { o });
     }
     Ok(args)
 }
@@ -174,15 +200,26 @@ struct Settings {
 
 fn settings(args: &Args) -> Result<Settings> {
     if args.lights.is_empty() {
-        bail!("no lights: give --lights D65,A,... (library names or files) or `lights` in --config");
+        bail!(
+            "no lights: give --lights D65,A,... (library names or files) or `lights` in --config"
+        );
     }
     if args.materials.is_empty() {
-        bail!("no materials: give --materials munsell1269 (a library set or files) or `materials` in --config");
+        bail!(
+            "no materials: give --materials munsell1269 (a library set or files) or `materials` in --config"
+        );
     }
-    let out = args.out.clone().context("no output: give --out scene.sharp (or `out` in --config)")?;
+    let out = args
+        .out
+        .clone()
+        .context("no output: give --out scene.sharp (or `out` in --config)")?;
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         if !dir.is_dir() {
-            bail!("--out {}: directory {} does not exist", out.display(), dir.display());
+            bail!(
+                "--out {}: directory {} does not exist",
+                out.display(),
+                dir.display()
+            );
         }
     }
     let grid: Grid = match &args.grid {
@@ -190,7 +227,8 @@ fn settings(args: &Args) -> Result<Settings> {
         None => Grid::default(),
     };
     let observer_name = args.observer.clone().unwrap_or_else(|| "cie1931-2".into());
-    let observer = Observer::by_name(&observer_name, &grid).map_err(|e| anyhow::anyhow!("--observer: {e}"))?;
+    let observer =
+        Observer::by_name(&observer_name, &grid).map_err(|e| anyhow::anyhow!("--observer: {e}"))?;
     let m = parse_m(args.m.as_deref().unwrap_or("6"))?;
     let target_de = args.target_de.unwrap_or(DEFAULT_TARGET_DE);
     if !(target_de.is_finite() && target_de > 0.0) {
@@ -214,7 +252,9 @@ fn settings(args: &Args) -> Result<Settings> {
         fit.seed = seed;
     }
     let lab_reference = match &args.lab_reference {
-        Some(s) => s.parse::<LabReference>().map_err(|e| anyhow::anyhow!("--lab-reference: {e}"))?,
+        Some(s) => s
+            .parse::<LabReference>()
+            .map_err(|e| anyhow::anyhow!("--lab-reference: {e}"))?,
         None => LabReference::LightWhite,
     };
     let eval = EvalOptions {
@@ -222,7 +262,12 @@ fn settings(args: &Args) -> Result<Settings> {
         two_bounce_pairs: args.pairs.unwrap_or(DEFAULT_TWO_BOUNCE_PAIRS),
         pair_seed: fit.seed,
         explicit_pairs: None,
-        baselines: vec![Baseline::Rgb, Baseline::Pca, Baseline::PcaLightMatrix, Baseline::Full],
+        baselines: vec![
+            Baseline::Rgb,
+            Baseline::Pca,
+            Baseline::PcaLightMatrix,
+            Baseline::Full,
+        ],
     };
     Ok(Settings {
         lights: args.lights.clone(),
@@ -249,13 +294,23 @@ fn input_hashes(specs: &[String], grid: &Grid, kind: SpectrumKind) -> Result<Vec
             SpectrumKind::Reflectance => library::canonical_reflectance_set_name(spec),
         };
         let Some(name) = canonical else {
-            let bytes = std::fs::read(spec).with_context(|| format!("{spec}: cannot read to hash it"))?;
-            out.push(InputFile { path: spec.clone(), sha256: hex(&Sha256::digest(&bytes)) });
+            let bytes =
+                std::fs::read(spec).with_context(|| format!("{spec}: cannot read to hash it"))?;
+            out.push(InputFile {
+                path: spec.clone(),
+                sha256: hex(&Sha256::digest(&bytes)),
+            });
             continue;
         };
         let spectra = match kind {
-            SpectrumKind::Illuminant => vec![library::illuminant(name, grid).map_err(|e| anyhow::anyhow!("{e}"))?],
-            SpectrumKind::Reflectance => library::reflectances(name, grid).map_err(|e| anyhow::anyhow!("{e}"))?.spectra,
+            SpectrumKind::Illuminant => {
+                vec![library::illuminant(name, grid).map_err(|e| anyhow::anyhow!("{e}"))?]
+            }
+            SpectrumKind::Reflectance => {
+                library::reflectances(name, grid)
+                    .map_err(|e| anyhow::anyhow!("{e}"))?
+                    .spectra
+            }
         };
         let mut h = Sha256::new();
         for s in &spectra {
@@ -263,7 +318,10 @@ fn input_hashes(specs: &[String], grid: &Grid, kind: SpectrumKind) -> Result<Vec
                 h.update(v.to_le_bytes());
             }
         }
-        out.push(InputFile { path: format!("library:{name}"), sha256: hex(&h.finalize()) });
+        out.push(InputFile {
+            path: format!("library:{name}"),
+            sha256: hex(&h.finalize()),
+        });
     }
     Ok(out)
 }
@@ -284,16 +342,28 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let (outcome, errors_main, auto_report) = match s.m {
         MChoice::Fixed(m) => {
             let spin = Spinner::new(format!("fitting m = {m} ({})", s.fit.solver.name()));
-            let outcome = fit_basis(&lights, &materials, m, &s.fit).with_context(|| format!("fit at m = {m}"))?;
+            let outcome = fit_basis(&lights, &materials, m, &s.fit)
+                .with_context(|| format!("fit at m = {m}"))?;
             spin.finish();
             (outcome, None, None)
         }
         MChoice::Auto => {
             let spin = Spinner::new(format!("choosing m for target {:.2} dE00", s.target_de));
-            let auto = AutoMOptions { target_de: s.target_de, ..AutoMOptions::default() };
-            let r = auto_m(&lights, &materials, &s.observer, &s.fit, &s.eval, &auto, |m, worst| {
-                spin.message(format!("m = {m}: worst p99 {worst:.3} dE00"));
-            })?;
+            let auto = AutoMOptions {
+                target_de: s.target_de,
+                ..AutoMOptions::default()
+            };
+            let r = auto_m(
+                &lights,
+                &materials,
+                &s.observer,
+                &s.fit,
+                &s.eval,
+                &auto,
+                |m, worst| {
+                    spin.message(format!("m = {m}: worst p99 {worst:.3} dE00"));
+                },
+            )?;
             spin.finish();
             (r.outcome, Some(r.errors), Some(r.report))
         }
@@ -305,9 +375,15 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let mut eval_opts = s.eval.clone();
     if s.fit.solver != Solver::DrewFinlayson {
         let spin = Spinner::new(format!("Drew-Finlayson baseline at m = {m}"));
-        let df_opts = FitOptions { solver: Solver::DrewFinlayson, ..s.fit.clone() };
+        let df_opts = FitOptions {
+            solver: Solver::DrewFinlayson,
+            ..s.fit.clone()
+        };
         match fit_basis(&lights, &materials, m, &df_opts) {
-            Ok(df) => eval_opts.baselines.push(Baseline::Basis { name: "drew-finlayson".into(), basis: df.basis }),
+            Ok(df) => eval_opts.baselines.push(Baseline::Basis {
+                name: "drew-finlayson".into(),
+                basis: df.basis,
+            }),
             Err(e) => notes.push(format!("drew-finlayson baseline not evaluated: {e}")),
         }
         spin.finish();
@@ -317,12 +393,19 @@ pub fn run(args: Args) -> Result<ExitCode> {
     spin.finish();
     if let Some(main) = errors_main {
         // auto_m evaluated without the Drew-Finlayson baseline; the sharp numbers agree.
-        debug_assert_eq!(main.iter().map(|l| &l.sharp).collect::<Vec<_>>(), per_light.iter().map(|l| &l.sharp).collect::<Vec<_>>());
+        debug_assert_eq!(
+            main.iter().map(|l| &l.sharp).collect::<Vec<_>>(),
+            per_light.iter().map(|l| &l.sharp).collect::<Vec<_>>()
+        );
     }
     let seconds = started.elapsed().as_secs_f64();
 
     let mut inputs = input_hashes(&s.lights, &s.grid, SpectrumKind::Illuminant)?;
-    inputs.extend(input_hashes(&s.materials, &s.grid, SpectrumKind::Reflectance)?);
+    inputs.extend(input_hashes(
+        &s.materials,
+        &s.grid,
+        SpectrumKind::Reflectance,
+    )?);
     let report = FitReport {
         solver: outcome.solver.name().to_string(),
         m,
@@ -347,9 +430,18 @@ pub fn run(args: Args) -> Result<ExitCode> {
         two_bounce_pairs: pairs,
         ..BundleOptions::default()
     };
-    let bundle = Bundle::from_fit(&outcome.basis, &lights, &materials, &s.observer, report.clone(), &bundle_opts)
-        .context("building the bundle")?;
-    bundle.write_atomic(&s.out).with_context(|| format!("{}: writing the bundle", s.out.display()))?;
+    let bundle = Bundle::from_fit(
+        &outcome.basis,
+        &lights,
+        &materials,
+        &s.observer,
+        report.clone(),
+        &bundle_opts,
+    )
+    .context("building the bundle")?;
+    bundle
+        .write_atomic(&s.out)
+        .with_context(|| format!("{}: writing the bundle", s.out.display()))?;
 
     let table = fit_summary(&report, &outcome, &s.out);
     if args.json {
@@ -456,7 +548,11 @@ fn fastest<T>(repeat: usize, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T
 /// Runs `sharp bench fit`.
 pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
     if args.m_min < 1 || args.m_min > args.m_max {
-        bail!("--m-min {} / --m-max {}: empty range", args.m_min, args.m_max);
+        bail!(
+            "--m-min {} / --m-max {}: empty range",
+            args.m_min,
+            args.m_max
+        );
     }
     let grid = Grid::default();
     let observer = Observer::cie1931_2(&grid);
@@ -465,12 +561,31 @@ pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
     let mut solvers = Vec::new();
     for m in args.m_min..=args.m_max {
         let spin = Spinner::new(format!("bench: reduced vs direct at m = {m}"));
-        let base = FitOptions { bounces: args.bounces, ..FitOptions::default() };
+        let base = FitOptions {
+            bounces: args.bounces,
+            ..FitOptions::default()
+        };
         let (reduced_s, r) = fastest(args.repeat, || {
-            Ok(fit_basis(&lights, &materials, m, &FitOptions { solver: Solver::Reduced, ..base.clone() })?)
+            Ok(fit_basis(
+                &lights,
+                &materials,
+                m,
+                &FitOptions {
+                    solver: Solver::Reduced,
+                    ..base.clone()
+                },
+            )?)
         })?;
         let (direct_s, d) = fastest(args.repeat, || {
-            Ok(fit_basis(&lights, &materials, m, &FitOptions { solver: Solver::Direct, ..base.clone() })?)
+            Ok(fit_basis(
+                &lights,
+                &materials,
+                m,
+                &FitOptions {
+                    solver: Solver::Direct,
+                    ..base.clone()
+                },
+            )?)
         })?;
         spin.finish();
         solvers.push(SolverTiming {
@@ -487,10 +602,19 @@ pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
     let wl = load_lights(&whole_lights, &grid)?;
     let munsell = load_materials(&["munsell1269".to_string()], &grid)?;
     let spin = Spinner::new("bench: D65 + A + F2 x Munsell 1269, two bounces, m = 8");
-    let opts = FitOptions { bounces: 2, ..FitOptions::default() };
+    let opts = FitOptions {
+        bounces: 2,
+        ..FitOptions::default()
+    };
     let (fit_s, outcome) = fastest(args.repeat, || Ok(fit_basis(&wl, &munsell, 8, &opts)?))?;
     let (evaluate_s, errors) = fastest(args.repeat, || {
-        Ok(evaluate(&outcome.basis, &wl, &munsell, &observer, &EvalOptions::default())?)
+        Ok(evaluate(
+            &outcome.basis,
+            &wl,
+            &munsell,
+            &observer,
+            &EvalOptions::default(),
+        )?)
     })?;
     spin.finish();
     let bench = FitBench {
@@ -522,7 +646,10 @@ pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
         bench.bounces,
         bench.threads
     );
-    println!("{:>3} {:>11} {:>11} {:>8} {:>14}", "m", "reduced s", "direct s", "ratio", "rel. cost diff");
+    println!(
+        "{:>3} {:>11} {:>11} {:>8} {:>14}",
+        "m", "reduced s", "direct s", "ratio", "rel. cost diff"
+    );
     for t in &bench.solvers {
         println!(
             "{:>3} {:>11.4} {:>11.4} {:>7.1}x {:>14.2e}",
@@ -543,4 +670,3 @@ pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
     );
     Ok(ExitCode::SUCCESS)
 }
-

@@ -67,8 +67,17 @@ fn describe(b: &Bundle, file: &str) -> String {
             format!("{}, ... ({} more)", names[..5].join(", "), names.len() - 5)
         }
     };
-    s += &format!("{file}: .sharp bundle format {ma}.{mi}, written by {}, CRC-32 {}\n", b.tool_version(), b.checksum_hex());
-    s += &format!("grid {g} ({} samples), m = {}, observer {}\n", g.len(), b.m(), b.observer());
+    s += &format!(
+        "{file}: .sharp bundle format {ma}.{mi}, written by {}, CRC-32 {}\n",
+        b.tool_version(),
+        b.checksum_hex()
+    );
+    s += &format!(
+        "grid {g} ({} samples), m = {}, observer {}\n",
+        g.len(),
+        b.m(),
+        b.observer()
+    );
     s += &format!(
         "display white: {} (XYZ {:.4} {:.4} {:.4}), adaptation {}, XYZ scale k = {:.6e}\n",
         w.reference, w.white_xyz[0], w.white_xyz[1], w.white_xyz[2], w.cat, w.xyz_scale
@@ -82,14 +91,21 @@ fn describe(b: &Bundle, file: &str) -> String {
     }
     s += "\n";
     s += &format!("lights ({}): {}\n", r.lights.len(), list(&r.lights));
-    s += &format!("materials ({}): {}\n", r.materials.len(), list(&r.materials));
+    s += &format!(
+        "materials ({}): {}\n",
+        r.materials.len(),
+        list(&r.materials)
+    );
     s += &format!(
         "two-bounce pairs stored: {}; exact spectra embedded: {}\n",
         b.two_bounce_pairs().len(),
         if b.spectra().is_some() { "yes" } else { "no" }
     );
     if let Some(a) = &r.auto_m {
-        s += &format!("m chosen automatically (target {} dE00, met: {}): {}\n", a.target_de, a.target_met, a.reason);
+        s += &format!(
+            "m chosen automatically (target {} dE00, met: {}): {}\n",
+            a.target_de, a.target_met, a.reason
+        );
     }
     for i in &r.inputs {
         s += &format!("input {}  sha256 {}\n", i.path, i.sha256);

@@ -2,20 +2,22 @@
 //! or in-process fit), render with `sharp_trace`, write EXR + PNG (+ dE00 map), report.
 
 use crate::output::{warn, write_atomic};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result, bail};
 use sharp_bundle::Bundle;
 use sharp_colour::{Observer, RgbSpace};
 use sharp_spectra::Grid;
-use sharp_trace::bench::{bench_render, BenchCase};
-use sharp_trace::compare::{delta_e_2000_map, reference_white, DeStats};
+use sharp_trace::bench::{BenchCase, bench_render};
+use sharp_trace::compare::{DeStats, delta_e_2000_map, reference_white};
 use sharp_trace::de_map::{de_map_png, nice_scale};
-use sharp_trace::dispatch::{render_carrier, CarrierChoice};
-use sharp_trace::image_out::{exr_bytes, png_bytes_srgb, read_exr, rgb_to_xyz_pixels, xyz_to_rgb_image};
+use sharp_trace::dispatch::{CarrierChoice, render_carrier};
+use sharp_trace::image_out::{
+    exr_bytes, png_bytes_srgb, read_exr, rgb_to_xyz_pixels, xyz_to_rgb_image,
+};
 use sharp_trace::integrator::PathSettings;
 use sharp_trace::job::{basis_from_bundle, coverage_warnings, fit_for_scene};
 use sharp_trace::render::RenderSettings;
-use sharp_trace::scene_file::{load_scene, LoadOptions, LoadedScene};
-use sharp_trace::setup::{carrier_inputs, BasisMatrices};
+use sharp_trace::scene_file::{LoadOptions, LoadedScene, load_scene};
+use sharp_trace::setup::{BasisMatrices, carrier_inputs};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -92,9 +94,17 @@ pub struct Args {
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("size '{s}' is not WxH"))?;
-    let w: u32 = w.trim().parse().map_err(|_| format!("size '{s}': width is not a whole number"))?;
-    let h: u32 = h.trim().parse().map_err(|_| format!("size '{s}': height is not a whole number"))?;
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size '{s}' is not WxH"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("size '{s}': width is not a whole number"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("size '{s}': height is not a whole number"))?;
     if w == 0 || h == 0 || w > 16384 || h > 16384 {
         return Err(format!("size '{s}': width and height must be 1..=16384"));
     }
@@ -110,17 +120,30 @@ struct Prepared {
 }
 
 fn prepare(c: &Common) -> Result<Prepared> {
-    let space = RgbSpace::by_name(&c.space)
-        .with_context(|| format!("unknown RGB space '{}' (known: {})", c.space, RgbSpace::names().join(", ")))?;
+    let space = RgbSpace::by_name(&c.space).with_context(|| {
+        format!(
+            "unknown RGB space '{}' (known: {})",
+            c.space,
+            RgbSpace::names().join(", ")
+        )
+    })?;
     let bundle = match &c.bundle {
-        Some(p) => Some(Bundle::read(p).with_context(|| format!("{}: cannot read bundle", p.display()))?),
+        Some(p) => {
+            Some(Bundle::read(p).with_context(|| format!("{}: cannot read bundle", p.display()))?)
+        }
         None => None,
     };
     let grid: Grid = match &bundle {
         Some(b) => b.grid(),
-        None => c.grid.parse().map_err(|e| anyhow::anyhow!("--grid '{}': {e}", c.grid))?,
+        None => c
+            .grid
+            .parse()
+            .map_err(|e| anyhow::anyhow!("--grid '{}': {e}", c.grid))?,
     };
-    let observer_name = bundle.as_ref().map(|b| b.observer().to_string()).unwrap_or_else(|| c.observer.clone());
+    let observer_name = bundle
+        .as_ref()
+        .map(|b| b.observer().to_string())
+        .unwrap_or_else(|| c.observer.clone());
     let observer = Observer::by_name(&observer_name, &grid)?;
     if c.spp == 0 {
         bail!("--spp must be at least 1");
@@ -128,7 +151,11 @@ fn prepare(c: &Common) -> Result<Prepared> {
     if c.max_depth == 0 {
         bail!("--max-depth must be at least 1");
     }
-    let opts = LoadOptions { grid, light: c.light.clone(), observer: observer_name };
+    let opts = LoadOptions {
+        grid,
+        light: c.light.clone(),
+        observer: observer_name,
+    };
     let loaded = load_scene(&c.scene, &opts)?;
     for w in &loaded.warnings {
         warn(w);
@@ -138,15 +165,26 @@ fn prepare(c: &Common) -> Result<Prepared> {
             warn(w);
         }
     }
-    Ok(Prepared { loaded, observer, space, grid, bundle })
+    Ok(Prepared {
+        loaded,
+        observer,
+        space,
+        grid,
+        bundle,
+    })
 }
 
 fn basis_for(p: &Prepared, m: usize) -> Result<BasisMatrices> {
     match &p.bundle {
         Some(b) if b.m() == m => Ok(basis_from_bundle(b)),
-        Some(b) => bail!("the bundle has m = {}, not {m}; fit one with `sharp fit --m {m}` or drop --m", b.m()),
+        Some(b) => bail!(
+            "the bundle has m = {}, not {m}; fit one with `sharp fit --m {m}` or drop --m",
+            b.m()
+        ),
         None => {
-            eprintln!("note: no --bundle given: fitting a sharp basis (m = {m}) for the scene's light and materials in process");
+            eprintln!(
+                "note: no --bundle given: fitting a sharp basis (m = {m}) for the scene's light and materials in process"
+            );
             Ok(fit_for_scene(&p.loaded, m)?)
         }
     }
@@ -158,7 +196,10 @@ fn settings(c: &Common, progress: bool) -> RenderSettings {
         height: c.size.1,
         spp: c.spp,
         seed: c.seed,
-        path: PathSettings { max_depth: c.max_depth, ..PathSettings::default() },
+        path: PathSettings {
+            max_depth: c.max_depth,
+            ..PathSettings::default()
+        },
         progress,
     }
 }
@@ -169,15 +210,26 @@ fn light_xyz(p: &Prepared) -> [f64; 3] {
 
 /// Runs `sharp render`.
 pub fn run(args: Args) -> Result<ExitCode> {
-    if args.out.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case("exr")) != Some(true) {
-        bail!("--out {}: the output must be an .exr file (the PNG is written beside it)", args.out.display());
+    if args
+        .out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.eq_ignore_ascii_case("exr"))
+        != Some(true)
+    {
+        bail!(
+            "--out {}: the output must be an .exr file (the PNG is written beside it)",
+            args.out.display()
+        );
     }
     let p = prepare(&args.common)?;
     let choice = match args.carrier {
         CarrierArg::Rgb => CarrierChoice::Rgb,
         CarrierArg::Spectral => CarrierChoice::Spectral,
         CarrierArg::Hero => CarrierChoice::Hero,
-        CarrierArg::Sharp => CarrierChoice::Sharp(args.m.or(p.bundle.as_ref().map(|b| b.m())).unwrap_or(6)),
+        CarrierArg::Sharp => {
+            CarrierChoice::Sharp(args.m.or(p.bundle.as_ref().map(|b| b.m())).unwrap_or(6))
+        }
     };
     let basis = match choice {
         CarrierChoice::Sharp(m) => Some(basis_for(&p, m)?),
@@ -187,7 +239,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let s = settings(&args.common, true);
     let r = render_carrier(choice, &p.loaded.scene, &inputs, &s)?;
     if r.image.nonfinite_samples > 0 {
-        warn(format!("{} path samples were NaN or infinite and were dropped", r.image.nonfinite_samples));
+        warn(format!(
+            "{} path samples were NaN or infinite and were dropped",
+            r.image.nonfinite_samples
+        ));
     }
     let (rgb, bad) = xyz_to_rgb_image(&r.image, &p.space);
     if bad > 0 {
@@ -196,7 +251,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let png_path = args.out.with_extension("png");
     write_atomic(&args.out, &exr_bytes(&rgb)?)?;
     // The PNG is always sRGB: convert from XYZ if the EXR space is another.
-    let srgb = if p.space.name == RgbSpace::srgb().name { rgb.clone() } else { xyz_to_rgb_image(&r.image, &RgbSpace::srgb()).0 };
+    let srgb = if p.space.name == RgbSpace::srgb().name {
+        rgb.clone()
+    } else {
+        xyz_to_rgb_image(&r.image, &RgbSpace::srgb()).0
+    };
     write_atomic(&png_path, &png_bytes_srgb(&srgb, args.exposure)?)?;
     println!(
         "{} | {} | light {} | {}x{} | {} spp | {:.2} s ({:.4} s/spp) | wrote {} and {}",
@@ -214,7 +273,14 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if let (Some(reference), Some(map)) = (&args.reference, &args.de_map) {
         let refimg = read_exr(reference)?;
         if (refimg.width, refimg.height) != (s.width, s.height) {
-            bail!("{}: reference is {}x{}, render is {}x{}", reference.display(), refimg.width, refimg.height, s.width, s.height);
+            bail!(
+                "{}: reference is {}x{}, render is {}x{}",
+                reference.display(),
+                refimg.width,
+                refimg.height,
+                s.width,
+                s.height
+            );
         }
         let mut reference_xyz = r.image.clone();
         reference_xyz.pixels = rgb_to_xyz_pixels(&refimg, &p.space);
@@ -267,24 +333,45 @@ pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
     } else {
         vec![4, 6, 8]
     };
-    let mut cases = vec![BenchCase { choice: CarrierChoice::Rgb, inputs: carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, None)? }];
+    let mut cases = vec![BenchCase {
+        choice: CarrierChoice::Rgb,
+        inputs: carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, None)?,
+    }];
     for &m in &ms {
         let basis = basis_for(&p, m)?;
-        cases.push(BenchCase { choice: CarrierChoice::Sharp(m), inputs: carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, Some(&basis))? });
+        cases.push(BenchCase {
+            choice: CarrierChoice::Sharp(m),
+            inputs: carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, Some(&basis))?,
+        });
     }
     let plain = carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, None)?;
-    cases.push(BenchCase { choice: CarrierChoice::Spectral, inputs: plain.clone() });
-    cases.push(BenchCase { choice: CarrierChoice::Hero, inputs: plain });
+    cases.push(BenchCase {
+        choice: CarrierChoice::Spectral,
+        inputs: plain.clone(),
+    });
+    cases.push(BenchCase {
+        choice: CarrierChoice::Hero,
+        inputs: plain,
+    });
     let s = settings(&args.common, false);
-    let report = bench_render(&p.loaded.name, &p.loaded.scene, &cases, &s, args.repeats, light_xyz(&p), |label, secs| {
-        eprintln!("  {label:<12} {secs:8.2} s");
-    })?;
+    let report = bench_render(
+        &p.loaded.name,
+        &p.loaded.scene,
+        &cases,
+        &s,
+        args.repeats,
+        light_xyz(&p),
+        |label, secs| {
+            eprintln!("  {label:<12} {secs:8.2} s");
+        },
+    )?;
     let json = serde_json::to_string_pretty(&report)?;
     if let Some(path) = &args.json_out {
         write_atomic(path, format!("{json}\n").as_bytes())?;
     }
     if let Some(dir) = &args.images {
-        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create directory", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create directory", dir.display()))?;
         for c in &report.carriers {
             if let Some(img) = &c.image {
                 let name = match c.m {
@@ -298,7 +385,10 @@ pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
     }
     for c in &report.carriers {
         if c.nonfinite_samples > 0 {
-            warn(format!("{}: {} NaN/inf path samples dropped", c.carrier, c.nonfinite_samples));
+            warn(format!(
+                "{}: {} NaN/inf path samples dropped",
+                c.carrier, c.nonfinite_samples
+            ));
         }
     }
     if args.json {
@@ -314,7 +404,10 @@ pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
             s.path.max_depth,
             rayon::current_num_threads()
         );
-        println!("{:<12} {:>9} {:>9} {:>9} {:>9} {:>9}", "carrier", "seconds", "relative", "dE med", "dE p99", "dE max");
+        println!(
+            "{:<12} {:>9} {:>9} {:>9} {:>9} {:>9}",
+            "carrier", "seconds", "relative", "dE med", "dE p99", "dE max"
+        );
         for c in &report.carriers {
             let label = match c.m {
                 Some(m) => format!("sharp m={m}"),

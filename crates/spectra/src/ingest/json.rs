@@ -187,7 +187,9 @@ impl<'a> Parser<'a> {
                             match d {
                                 Some(d) => code = code * 16 + d,
                                 None => {
-                                    return Err(self.err("bad \\u escape: four hex digits expected"));
+                                    return Err(
+                                        self.err("bad \\u escape: four hex digits expected")
+                                    );
                                 }
                             }
                         }

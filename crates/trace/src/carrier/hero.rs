@@ -3,8 +3,8 @@
 //! equal offsets of a quarter of the range (stratified rotation), and converts to XYZ with the
 //! Monte Carlo estimator (1/4) Σ cmf(λ_j) L(λ_j) / p(λ_j).
 
-use super::inputs::CarrierInputs;
 use super::Carrier;
+use super::inputs::CarrierInputs;
 use crate::TraceError;
 use std::ops::{Add, Mul};
 
@@ -87,7 +87,9 @@ impl Carrier for Hero {
     fn tables(inputs: &CarrierInputs) -> Result<HeroTables, TraceError> {
         let n = inputs.n();
         if n < 2 {
-            return Err(TraceError::Setup("hero sampling needs a grid of at least 2 samples".into()));
+            return Err(TraceError::Setup(
+                "hero sampling needs a grid of at least 2 samples".into(),
+            ));
         }
         let step = inputs.step_nm;
         let start = inputs.wavelengths[0];
@@ -117,7 +119,11 @@ impl Carrier for Hero {
             lower[j] = i as u32;
             weight[j] = x - i as f32;
         }
-        HeroPath { lambda, lower, weight }
+        HeroPath {
+            lambda,
+            lower,
+            weight,
+        }
     }
     #[inline]
     fn lookup(t: &HeroTables, path: &HeroPath, id: u32) -> Self {

@@ -27,11 +27,18 @@ pub struct SpectrumTable {
 impl SpectrumTable {
     /// An empty table of spectra with `n` samples.
     pub fn new(n: usize) -> Self {
-        Self { n, ..Default::default() }
+        Self {
+            n,
+            ..Default::default()
+        }
     }
     /// Adds a spectrum and returns its id. `values.len()` must be `n`.
     pub fn push(&mut self, name: impl Into<String>, kind: SpectrumKind, values: &[f64]) -> u32 {
-        assert_eq!(values.len(), self.n, "spectrum length differs from the grid");
+        assert_eq!(
+            values.len(),
+            self.n,
+            "spectrum length differs from the grid"
+        );
         self.values.extend(values.iter().map(|&v| v as f32));
         self.kinds.push(kind);
         self.names.push(name.into());
@@ -102,7 +109,11 @@ pub(crate) fn mat3n(m: &[f32], v: &[f32]) -> [f32; 3] {
     let n = v.len();
     let mut out = [0.0f32; 3];
     for (r, o) in out.iter_mut().enumerate() {
-        *o = m[r * n..(r + 1) * n].iter().zip(v).map(|(a, b)| a * b).sum();
+        *o = m[r * n..(r + 1) * n]
+            .iter()
+            .zip(v)
+            .map(|(a, b)| a * b)
+            .sum();
     }
     out
 }

@@ -1,8 +1,8 @@
 //! The RGB carrier: three linear working-space values, materials and lights converted with the
 //! renderer RGB convention (`albedo_rgb`, `emission_rgb`).
 
-use super::inputs::{mat3n, CarrierInputs, SpectrumKind};
 use super::Carrier;
+use super::inputs::{CarrierInputs, SpectrumKind, mat3n};
 use std::ops::{Add, Mul};
 
 /// Linear RGB in the working space.

@@ -1,8 +1,8 @@
 //! The sharp carrier: M coefficients in a sharp basis, multiplied componentwise (the point of
 //! spectral sharpening: products of coefficients approximate products of spectra).
 
-use super::inputs::CarrierInputs;
 use super::Carrier;
+use super::inputs::CarrierInputs;
 use crate::TraceError;
 use std::ops::{Add, Mul};
 
@@ -59,7 +59,11 @@ impl<const M: usize> Sharp<M> {
         let n = s.len();
         let mut c = [0.0f32; M];
         for (k, ck) in c.iter_mut().enumerate() {
-            *ck = pinv[k * n..(k + 1) * n].iter().zip(s).map(|(a, b)| a * b).sum();
+            *ck = pinv[k * n..(k + 1) * n]
+                .iter()
+                .zip(s)
+                .map(|(a, b)| a * b)
+                .sum();
         }
         c
     }
@@ -90,15 +94,25 @@ impl<const M: usize> Carrier for Sharp<M> {
             )));
         }
         let t = &inputs.spectra;
-        let values = (0..t.len() as u32).map(|id| Self::project(&sharp.pinv, t.get(id))).collect();
+        let values = (0..t.len() as u32)
+            .map(|id| Self::project(&sharp.pinv, t.get(id)))
+            .collect();
         let k = 1.0 / inputs.y_sum();
         let mut to_xyz = [[0.0f32; 3]; M];
         for (j, xyz) in to_xyz.iter_mut().enumerate() {
             for (c, x) in xyz.iter_mut().enumerate() {
-                *x = (0..n).map(|i| inputs.cmf[c][i] * sharp.basis[i * M + j]).sum::<f32>() * k;
+                *x = (0..n)
+                    .map(|i| inputs.cmf[c][i] * sharp.basis[i * M + j])
+                    .sum::<f32>()
+                    * k;
             }
         }
-        Ok(SharpTables { values, pinv: sharp.pinv.clone(), wavelengths: inputs.wavelengths.clone(), to_xyz })
+        Ok(SharpTables {
+            values,
+            pinv: sharp.pinv.clone(),
+            wavelengths: inputs.wavelengths.clone(),
+            to_xyz,
+        })
     }
     #[inline]
     fn start_path(_: &SharpTables<M>, _u: f32) {}

@@ -1,7 +1,7 @@
 //! The spectral reference carrier: the radiance at every one of the N grid wavelengths.
 
-use super::inputs::CarrierInputs;
 use super::Carrier;
+use super::inputs::CarrierInputs;
 use crate::TraceError;
 use std::ops::{Add, Mul};
 
@@ -76,7 +76,11 @@ impl<const N: usize> Carrier for Spectral<N> {
         let k = 1.0 / inputs.y_sum();
         let cmf = [0, 1, 2].map(|c| std::array::from_fn(|i| inputs.cmf[c][i] * k));
         let wavelengths = <[f32; N]>::try_from(&inputs.wavelengths[..]).expect("length checked");
-        Ok(SpectralTables { values, wavelengths, cmf })
+        Ok(SpectralTables {
+            values,
+            wavelengths,
+            cmf,
+        })
     }
     #[inline]
     fn start_path(_: &SpectralTables<N>, _u: f32) {}

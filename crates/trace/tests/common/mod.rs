@@ -8,16 +8,22 @@ use sharp_trace::carrier::{CarrierInputs, SpectrumKind, SpectrumTable};
 use sharp_trace::math::Vec3;
 use sharp_trace::mesh::Triangle;
 use sharp_trace::scene::{Material, Scene, Surface};
-use sharp_trace::scene_file::{load_scene, LoadOptions, LoadedScene};
-use sharp_trace::setup::{carrier_inputs, BasisMatrices};
+use sharp_trace::scene_file::{LoadOptions, LoadedScene, load_scene};
+use sharp_trace::setup::{BasisMatrices, carrier_inputs};
 use std::path::PathBuf;
 
 pub fn scene_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../config/scenes").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../config/scenes")
+        .join(name)
 }
 
 pub fn load(name: &str, light: Option<&str>) -> LoadedScene {
-    let opts = LoadOptions { grid: Grid::default(), light: light.map(str::to_string), observer: "cie1931-2".into() };
+    let opts = LoadOptions {
+        grid: Grid::default(),
+        light: light.map(str::to_string),
+        observer: "cie1931-2".into(),
+    };
     load_scene(&scene_path(name), &opts).expect("scene loads")
 }
 
@@ -26,7 +32,9 @@ pub fn load(name: &str, light: Option<&str>) -> LoadedScene {
 pub fn band_basis(grid: Grid, m: usize) -> BasisMatrices {
     let n = grid.len();
     let band = |i: usize| (i * m / n).min(m - 1);
-    let counts: Vec<usize> = (0..m).map(|k| (0..n).filter(|&i| band(i) == k).count()).collect();
+    let counts: Vec<usize> = (0..m)
+        .map(|k| (0..n).filter(|&i| band(i) == k).count())
+        .collect();
     let mut basis = vec![0.0; n * m];
     let mut pinv = vec![0.0; m * n];
     for i in 0..n {
@@ -34,12 +42,24 @@ pub fn band_basis(grid: Grid, m: usize) -> BasisMatrices {
         basis[i * m + k] = 1.0;
         pinv[k * n + i] = 1.0 / counts[k] as f64;
     }
-    BasisMatrices { grid, m, pinv, basis }
+    BasisMatrices {
+        grid,
+        m,
+        pinv,
+        basis,
+    }
 }
 
 pub fn inputs(loaded: &LoadedScene, sharp: Option<&BasisMatrices>) -> CarrierInputs {
     let grid = loaded.scene_grid;
-    carrier_inputs(loaded, &grid, &Observer::cie1931_2(&grid), &RgbSpace::srgb(), sharp).expect("inputs")
+    carrier_inputs(
+        loaded,
+        &grid,
+        &Observer::cie1931_2(&grid),
+        &RgbSpace::srgb(),
+        sharp,
+    )
+    .expect("inputs")
 }
 
 /// A closed cube [0,1]^3 whose every face reflects `albedo` (flat) and emits `emission`
@@ -75,18 +95,30 @@ pub fn furnace(albedo: f64, emission: f64) -> (Scene, CarrierInputs) {
     let observer = Observer::cie1931_2(&grid);
     let conv = sharp_colour::renderer_rgb::RendererRgb::new(&observer, &RgbSpace::srgb());
     let f32v = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
-    let flat3 = |m: &nalgebra::DMatrix<f64>| (0..3).flat_map(|r| (0..n).map(move |c| m[(r, c)] as f32)).collect();
+    let flat3 = |m: &nalgebra::DMatrix<f64>| {
+        (0..3)
+            .flat_map(|r| (0..n).map(move |c| m[(r, c)] as f32))
+            .collect()
+    };
     let m = RgbSpace::srgb().rgb_to_xyz_matrix();
     let b = band_basis(grid, 3);
     let inputs = CarrierInputs {
         wavelengths: f32v(&grid.wavelengths()),
         step_nm: grid.step_nm() as f32,
-        cmf: [f32v(&observer.x_bar), f32v(&observer.y_bar), f32v(&observer.z_bar)],
+        cmf: [
+            f32v(&observer.x_bar),
+            f32v(&observer.y_bar),
+            f32v(&observer.z_bar),
+        ],
         spectra: table,
         albedo_rgb: flat3(conv.albedo_matrix()),
         emission_rgb: flat3(conv.emission_matrix()),
         rgb_to_xyz: [0, 1, 2].map(|r| [0, 1, 2].map(|c| m[(r, c)] as f32)),
-        sharp: Some(sharp_trace::carrier::SharpInputs { m: 3, pinv: f32v(&b.pinv), basis: f32v(&b.basis) }),
+        sharp: Some(sharp_trace::carrier::SharpInputs {
+            m: 3,
+            pinv: f32v(&b.pinv),
+            basis: f32v(&b.basis),
+        }),
     };
     (scene, inputs)
 }
