@@ -392,10 +392,10 @@ pub fn fit_basis(
                         names[i]
                     ));
                 }
-                if let Some((ev, _)) = objective.evaluate(&t, false) {
-                    if best.as_ref().is_none_or(|b| ev.total < b.1.total) {
-                        best = Some((t, ev, i));
-                    }
+                if let Some((ev, _)) = objective.evaluate(&t, false)
+                    && best.as_ref().is_none_or(|b| ev.total < b.1.total)
+                {
+                    best = Some((t, ev, i));
                 }
             }
             let (t, ev, i) =
@@ -415,10 +415,10 @@ pub fn fit_basis(
                     starts.push((format!("closed form ({})", names[i]), t));
                 }
             }
-            if p > 1 {
-                if let Some(t) = mean_k_start(&objective) {
-                    starts.push(("mean-K eigenvectors".into(), t));
-                }
+            if p > 1
+                && let Some(t) = mean_k_start(&objective)
+            {
+                starts.push(("mean-K eigenvectors".into(), t));
             }
             if let Ok(Some(t)) = df_start {
                 starts.push(("Drew-Finlayson".into(), t));
@@ -450,10 +450,10 @@ pub fn fit_basis(
             let mut best: Option<(usize, DMatrix<f64>, Evaluation, u64)> = None;
             let totals: Vec<f64> = results.iter().flatten().map(|r| r.1.total).collect();
             for (i, r) in results.into_iter().enumerate() {
-                if let Some((t, ev, it)) = r {
-                    if best.as_ref().is_none_or(|b| ev.total < b.2.total) {
-                        best = Some((i, t, ev, it));
-                    }
+                if let Some((t, ev, it)) = r
+                    && best.as_ref().is_none_or(|b| ev.total < b.2.total)
+                {
+                    best = Some((i, t, ev, it));
                 }
             }
             let (i, t, ev, iters) = best.ok_or(FitError::Numerical("every start diverged"))?;
@@ -690,7 +690,7 @@ mod tests {
                 || out.notes.iter().any(|n| n.contains("penalty"))
         );
         assert_eq!(out.rank, N.min(out.singular_values.len()));
-        assert!(out.starts_tried >= 3 + 1 + 1 + 1);
+        assert!(out.starts_tried > 3 + 1 + 1);
         for solver in [Solver::ClosedForm, Solver::DrewFinlayson] {
             let base = fit_basis(
                 &l,

@@ -202,7 +202,7 @@ pub fn texture_outputs_exist(bytes: &[u8]) -> bool {
     };
     v.get("textures")
         .and_then(|t| t.as_array())
-        .map_or(true, |t| {
+        .is_none_or(|t| {
             t.iter().all(|r| {
                 r.get("output")
                     .and_then(|o| o.as_str())

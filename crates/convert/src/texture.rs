@@ -69,10 +69,10 @@ pub fn wavelength_from_name(name: &str) -> Option<f64> {
         while start < end && bytes[start] == b'.' {
             start += 1;
         }
-        if start < end {
-            if let Ok(v) = lower[start..end].parse::<f64>() {
-                found = Some(v);
-            }
+        if start < end
+            && let Ok(v) = lower[start..end].parse::<f64>()
+        {
+            found = Some(v);
         }
         search = end + 2;
     }

@@ -331,7 +331,7 @@ pub fn run_demo(
             .zip(&report.carriers)
             .filter(|(c, _)| matches!(c.choice, CarrierChoice::Sharp(_)))
             .map(|(_, r)| r.seconds)
-            .last()
+            .next_back()
             .unwrap_or(rgb_seconds);
         let hero_spp =
             ((plan.spp as f64 * target / report.carriers[hero_at].seconds).round() as u32).max(1);
@@ -342,7 +342,7 @@ pub fn run_demo(
             &plain,
             &RenderSettings {
                 spp: hero_spp,
-                ..settings.clone()
+                ..settings
             },
         )
         .map_err(|e| DemoError(e.to_string()))?;

@@ -137,13 +137,7 @@ impl Bvh {
         let mut sp = 0usize;
         let mut node = 0u32;
         let mut best: Option<Hit> = None;
-        if self.nodes[0]
-            .bounds
-            .hit(ray.origin, inv, t_min, t_max)
-            .is_none()
-        {
-            return None;
-        }
+        self.nodes[0].bounds.hit(ray.origin, inv, t_min, t_max)?;
         loop {
             let nd = &self.nodes[node as usize];
             if nd.count > 0 {

@@ -13,6 +13,9 @@ use crate::gauss_newton::fit_rgb;
 use crate::sigmoid::SigmoidPolynomial;
 use rayon::prelude::*;
 
+/// One solved column of the table: (axis, x index, y index, coefficients per z, worst error).
+type FittedColumn = (usize, usize, usize, Vec<[f64; 3]>, f64);
+
 const MAGIC: &[u8; 8] = b"SHARPJH1";
 
 fn smoothstep(x: f64) -> f64 {
@@ -77,7 +80,7 @@ impl CoefficientTable {
         let scale: Vec<f64> = (0..res).map(|k| z_scale(res, k)).collect();
         let start = res / 5;
         // One job per (largest channel, y, x) column: (column coefficients, max residual).
-        let columns: Vec<(usize, usize, usize, Vec<[f64; 3]>, f64)> = (0..3 * res * res)
+        let columns: Vec<FittedColumn> = (0..3 * res * res)
             .into_par_iter()
             .map(|job| {
                 let (l, j, i) = (job / (res * res), (job / res) % res, job % res);

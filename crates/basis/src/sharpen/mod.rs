@@ -44,7 +44,7 @@ pub struct FitData<'a> {
 impl FitData<'_> {
     /// The matrix whose transpose maps a product signal to its target coefficients
     /// (`Q`, or `diag(w) Q G^-1` with a spectral weight), and the metric H.
-    pub fn target_map(&self) -> (nalgebra::DMatrix<f64>, Option<nalgebra::DMatrix<f64>>) {
+    pub fn target_map(&self) -> (DMatrix<f64>, Option<DMatrix<f64>>) {
         match &self.spectral_weight {
             None => (self.q.clone(), None),
             Some(w) => {

@@ -213,14 +213,14 @@ fn settings(args: &Args) -> Result<Settings> {
         .out
         .clone()
         .context("no output: give --out scene.sharp (or `out` in --config)")?;
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        if !dir.is_dir() {
-            bail!(
-                "--out {}: directory {} does not exist",
-                out.display(),
-                dir.display()
-            );
-        }
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        bail!(
+            "--out {}: directory {} does not exist",
+            out.display(),
+            dir.display()
+        );
     }
     let grid: Grid = match &args.grid {
         Some(g) => g.parse().map_err(|e| anyhow::anyhow!("--grid {g}: {e}"))?,

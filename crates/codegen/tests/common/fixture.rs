@@ -32,8 +32,11 @@ fn sigmoid(x: f64) -> f64 {
     0.5 + x / (2.0 * (1.0 + x * x).sqrt())
 }
 
+/// A spectrum with its name.
+pub type NamedSpectrum = (String, Vec<f64>);
+
 /// Lights and materials on 400:700:5.
-pub fn spectra() -> (Vec<(String, Vec<f64>)>, Vec<(String, Vec<f64>)>) {
+pub fn spectra() -> (Vec<NamedSpectrum>, Vec<NamedSpectrum>) {
     let wl: Vec<f64> = (0..61).map(|i| 400.0 + 5.0 * i as f64).collect();
     let norm = |v: Vec<f64>| {
         let mx = v.iter().cloned().fold(0.0, f64::max);
