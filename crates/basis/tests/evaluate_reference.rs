@@ -5,9 +5,9 @@
 use nalgebra::{DMatrix, DVector, Vector3};
 use sharp_basis::evaluate::{Baseline, EvalOptions, LabReference, evaluate};
 use sharp_basis::pairs::two_bounce_pairs;
-use sharp_basis::stats::error_stats;
 use sharp_basis::{ErrorStats, SharpBasis};
 use sharp_colour::{Cat, Observer, RgbSpace, Xyz, adapt, delta_e_2000, renderer_rgb, xyz_to_lab};
+use sharp_model::error_stats;
 use sharp_spectra::{Grid, SampledSpectrum, SpectrumKind, SpectrumSet};
 
 fn planck(nm: f64, t: f64) -> f64 {

@@ -5,8 +5,8 @@ use crate::bundle::{Bundle, BundleParts, FitSpectra, NamedCoefficients, WhiteAda
 use crate::display_space::DisplaySpace;
 use crate::error::BundleError;
 use nalgebra::{DMatrix, Matrix3};
-use sharp_basis::{FitReport, SharpBasis};
 use sharp_colour::{Cat, Observer, RgbSpace, Xyz, cat_matrix, xy_to_xyz};
+use sharp_model::{FitReport, SharpBasis};
 use sharp_spectra::SpectrumSet;
 
 /// Which white the RGB display matrices take as the adapted white of the XYZ they convert.

@@ -4,7 +4,7 @@ use crate::display_space::DisplaySpace;
 use crate::error::{BundleError, DecodeError};
 use crate::layout::{FORMAT_MAJOR, FORMAT_MINOR};
 use nalgebra::DMatrix;
-use sharp_basis::{FitReport, SharpBasis};
+use sharp_model::{FitReport, SharpBasis};
 use std::collections::HashSet;
 
 /// The white the display matrices assume and how XYZ is adapted to each space's white.
@@ -462,7 +462,7 @@ fn validate_report(r: &FitReport, p: &BundleParts, m: usize) -> Result<(), Decod
         nums.push(("seconds".into(), t));
     }
     for le in &r.per_light {
-        let mut push = |label: String, e: &sharp_basis::BounceErrors| {
+        let mut push = |label: String, e: &sharp_model::BounceErrors| {
             for (b, st) in [
                 ("one_bounce", Some(&e.one_bounce)),
                 ("two_bounce", e.two_bounce.as_ref()),

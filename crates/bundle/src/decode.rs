@@ -9,7 +9,7 @@ use crate::display_space::DisplaySpace;
 use crate::error::DecodeError;
 use crate::layout::*;
 use nalgebra::DMatrix;
-use sharp_basis::{FitReport, SharpBasis};
+use sharp_model::{FitReport, SharpBasis};
 use sharp_spectra::Grid;
 use std::collections::BTreeMap;
 

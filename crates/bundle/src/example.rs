@@ -3,8 +3,8 @@
 use crate::build::BundleOptions;
 use crate::bundle::Bundle;
 use nalgebra::DMatrix;
-use sharp_basis::{BounceErrors, ErrorStats, FitReport, LightErrors, SharpBasis};
 use sharp_colour::Observer;
+use sharp_model::{BounceErrors, ErrorStats, FitReport, LightErrors, SharpBasis};
 use sharp_spectra::{Grid, SampledSpectrum, SpectrumKind, SpectrumSet};
 use std::collections::BTreeMap;
 

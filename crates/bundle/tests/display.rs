@@ -23,9 +23,9 @@
 //! for the D65 reference and the xy of `ramp` for the first-light reference.
 
 use nalgebra::DMatrix;
-use sharp_basis::{BounceErrors, ErrorStats, FitReport, LightErrors, SharpBasis};
 use sharp_bundle::*;
 use sharp_colour::{Cat, Observer};
+use sharp_model::{BounceErrors, ErrorStats, FitReport, LightErrors, SharpBasis};
 use sharp_spectra::{Grid, SampledSpectrum, SpectrumKind, SpectrumSet};
 use std::collections::BTreeMap;
 

@@ -5,8 +5,8 @@ mod common;
 use common::*;
 use nalgebra::DMatrix;
 use proptest::prelude::*;
-use sharp_basis::{BounceErrors, ErrorStats, FitReport, LightErrors, SharpBasis};
 use sharp_bundle::*;
+use sharp_model::{BounceErrors, ErrorStats, FitReport, LightErrors, SharpBasis};
 use sharp_spectra::Grid;
 use std::collections::BTreeMap;
 

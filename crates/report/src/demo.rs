@@ -3,21 +3,22 @@
 //! colour carrier on the same paths, measures cost and per-pixel CIEDE2000 against the full
 //! spectral render, and writes bundles, images, `report.json`, `report.html` and the plot.
 
-use crate::fit_scene::{SceneFit, fit_scene};
-use crate::model::{DeStats, DemoReport, LightSection, Row};
+use crate::compare::{delta_e_2000_map, reference_white};
+use crate::de_map::{de_map_png, nice_scale};
+use crate::fit_scene::fit_scene;
+use crate::model::{DemoReport, LightSection, Row};
 use crate::published::published_for;
+use crate::render_bench::{BenchCase, bench_render};
 use crate::{DemoError, html, plot};
 use indicatif::{ProgressBar, ProgressStyle};
-use sharp_basis::{ErrorStats, Solver};
+use sharp_basis::Solver;
 use sharp_colour::{Cat, Observer, RgbSpace, Xyz, cat_matrix};
+use sharp_model::error_stats_of_present;
+use sharp_pipeline::FitRun;
 use sharp_spectra::Grid;
-use sharp_trace::bench::{BenchCase, bench_render};
-use sharp_trace::compare::{DeStats as TraceStats, delta_e_2000_map, reference_white};
-use sharp_trace::de_map::{de_map_png, nice_scale};
 use sharp_trace::dispatch::{CarrierChoice, render_carrier};
 use sharp_trace::image_out::{exr_bytes, png_bytes_srgb, xyz_to_rgb_image};
 use sharp_trace::integrator::PathSettings;
-use sharp_trace::job::basis_from_bundle;
 use sharp_trace::render::{RenderSettings, XyzImage};
 use sharp_trace::scene_file::{LoadOptions, load_scene};
 use sharp_trace::setup::carrier_inputs;
@@ -85,22 +86,6 @@ pub fn default_scene() -> PathBuf {
         .join(relative)
 }
 
-fn stats_of(e: &ErrorStats) -> DeStats {
-    DeStats {
-        median: e.median,
-        p99: e.p99,
-        max: e.max,
-    }
-}
-
-fn trace_stats(s: TraceStats) -> DeStats {
-    DeStats {
-        median: s.median,
-        p99: s.p99,
-        max: s.max,
-    }
-}
-
 /// Per-pixel dE00 with Lab after Bradford adaptation from the scene light's white to D65.
 fn d65_adapted_de(reference: &XyzImage, test: &XyzImage, light_white: Xyz) -> Vec<Option<f64>> {
     let d65 = Xyz::new(
@@ -125,7 +110,7 @@ fn d65_adapted_de(reference: &XyzImage, test: &XyzImage, light_white: Xyz) -> Ve
 struct Case {
     row: Row,
     choice: CarrierChoice,
-    basis: Option<SceneFit>,
+    basis: Option<FitRun>,
 }
 
 fn new_row(light: &str, representation: &str, m: Option<usize>) -> Row {
@@ -235,21 +220,21 @@ pub fn run_demo(
             bundles.push(file);
             let mut row = new_row(&label, representation, Some(m));
             row.cond_t = Some(fit.outcome.cond_t);
-            let errors = &fit.errors[0];
-            row.pairs_one_bounce = Some(stats_of(&errors.sharp.one_bounce));
-            row.pairs_two_bounce = errors.sharp.two_bounce.as_ref().map(stats_of);
+            let errors = &fit.report.per_light[0];
+            row.pairs_one_bounce = Some(errors.sharp.one_bounce);
+            row.pairs_two_bounce = errors.sharp.two_bounce;
             if representation == "sharp" {
                 // The baselines evaluated on the same pairs as this fit.
                 if cases[0].row.pairs_one_bounce.is_none()
                     && let Some(rgb) = errors.baselines.get("rgb")
                 {
-                    cases[0].row.pairs_one_bounce = Some(stats_of(&rgb.one_bounce));
-                    cases[0].row.pairs_two_bounce = rgb.two_bounce.as_ref().map(stats_of);
+                    cases[0].row.pairs_one_bounce = Some(rgb.one_bounce);
+                    cases[0].row.pairs_two_bounce = rgb.two_bounce;
                 }
                 if let Some(pca) = errors.baselines.get("pca") {
                     let mut p = new_row(&label, "pca", Some(m));
-                    p.pairs_one_bounce = Some(stats_of(&pca.one_bounce));
-                    p.pairs_two_bounce = pca.two_bounce.as_ref().map(stats_of);
+                    p.pairs_one_bounce = Some(pca.one_bounce);
+                    p.pairs_two_bounce = pca.two_bounce;
                     cases.push(Case {
                         row: p,
                         choice: CarrierChoice::Rgb,
@@ -275,8 +260,8 @@ pub fn run_demo(
         for case in cases.iter().skip(1) {
             match &case.basis {
                 Some(fit) => {
-                    let b = basis_from_bundle(&fit.bundle);
-                    let inputs = carrier_inputs(&loaded, &grid, &observer, &space, Some(&b))
+                    let b = fit.bundle.basis();
+                    let inputs = carrier_inputs(&loaded, &grid, &observer, &space, Some(b))
                         .map_err(|e| DemoError(e.to_string()))?;
                     bench_index.push(Some(bench_cases.len()));
                     bench_cases.push(BenchCase {
@@ -380,7 +365,7 @@ pub fn run_demo(
         for (mut row, image) in images {
             if !image.pixels.is_empty() {
                 let de = d65_adapted_de(&reference, &image, white);
-                row.de00 = Some(trace_stats(TraceStats::of(&de)));
+                row.de00 = error_stats_of_present(&de);
                 let stem = match row.m {
                     Some(m) if row.representation != "spectral" => {
                         format!("{light}_{}_m{m}", row.representation)

@@ -5,12 +5,15 @@
 //! and colour error; [`html::report_html`] and [`plot::write_plot`] turn the resulting
 //! [`model::DemoReport`] into a page a person reads.
 
+pub mod compare;
+pub mod de_map;
 pub mod demo;
 pub mod fit_scene;
 pub mod html;
 pub mod model;
 pub mod plot;
 pub mod published;
+pub mod render_bench;
 
 pub use demo::{DemoPlan, default_scene, run_demo};
 pub use model::{DeStats, DemoReport, LightSection, Published, Row};

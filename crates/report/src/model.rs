@@ -3,16 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// CIEDE2000 statistics over the pixels (or colour pairs) of one comparison.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct DeStats {
-    /// Median dE00.
-    pub median: f64,
-    /// 99th percentile dE00.
-    pub p99: f64,
-    /// Largest dE00.
-    pub max: f64,
-}
+pub use sharp_model::ErrorStats as DeStats;
 
 /// A published figure to compare against (Waddle 2013/2018, Cornell box, 17,000 reflectances).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -9,6 +9,11 @@ pub const MIN_WAVELENGTH_NM: f64 = 300.0;
 /// Longest wavelength the tools accept anywhere (nm).
 pub const MAX_WAVELENGTH_NM: f64 = 1000.0;
 
+/// The most samples a grid may have (for example 380-780 nm every 0.2 nm). Every size that
+/// depends on the grid, up to the n x n matrices of the full-spectral baseline (32 MiB each
+/// at this limit), is bounded by it; bundle readers refuse larger grids before allocating.
+pub const MAX_GRID_SAMPLES: usize = 2001;
+
 /// A uniform wavelength grid `start_nm, start_nm + step_nm, ..., end_nm`.
 ///
 /// The grid is a value passed to everything that samples spectra, never a constant:
@@ -80,8 +85,11 @@ impl Grid {
         }
         // Checked before the cast: a tiny step gives a step count beyond usize (fuzzing found
         // `400:700:1e-20` overflowing `as usize + 1`).
-        if steps.round() >= 100_000.0 {
-            return Err(invalid("more than 100000 samples"));
+        if steps.round() + 1.0 > MAX_GRID_SAMPLES as f64 {
+            return Err(invalid(
+                "more than 2001 samples (the limit of every sharp tool: a basis and its \
+                 evaluation hold n x n matrices)",
+            ));
         }
         let len = steps.round() as usize + 1;
         Ok(Grid {

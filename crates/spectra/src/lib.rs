@@ -46,10 +46,12 @@ pub mod export;
 pub mod grid;
 pub mod ingest;
 pub mod library;
+pub mod light_check;
 pub mod load;
 pub mod resample;
 pub mod spectrum;
 
 pub use diagnostic::{Diagnostic, Severity};
-pub use grid::{Grid, GridError, MAX_WAVELENGTH_NM, MIN_WAVELENGTH_NM};
+pub use grid::{Grid, GridError, MAX_GRID_SAMPLES, MAX_WAVELENGTH_NM, MIN_WAVELENGTH_NM};
+pub use light_check::check_light;
 pub use spectrum::{SampledSpectrum, SpectrumKind, SpectrumSet, TabulatedSpectrum};

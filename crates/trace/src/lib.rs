@@ -12,16 +12,12 @@
 //! carrier builds its tables from the inputs; [`render::render`] produces an XYZ image that
 //! [`image_out`] writes as EXR/PNG.
 
-pub mod bench;
 pub mod bvh;
 pub mod camera;
 pub mod carrier;
-pub mod compare;
-pub mod de_map;
 pub mod dispatch;
 pub mod image_out;
 pub mod integrator;
-pub mod job;
 pub mod math;
 pub mod mesh;
 pub mod obj;

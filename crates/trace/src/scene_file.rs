@@ -232,7 +232,7 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
     for l in &mut light {
         *l *= file.light.luminance / y;
     }
-    let light_id = table.push(format!("light:{choice}"), Kind::Emission, &light);
+    let light_id = table.push(format!("light:{choice}"), Kind::Illuminant, &light);
 
     // Materials.
     let mut set_cache: BTreeMap<String, Vec<NamedSpectrum>> = BTreeMap::new();

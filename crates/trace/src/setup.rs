@@ -1,45 +1,16 @@
 //! Assembling the carrier inputs of a loaded scene: observer, RGB convention, sharp basis.
+//!
+//! The sharp basis is the workspace's one basis type, [`SharpBasis`] (from a bundle, or a fit
+//! by the caller); the renderer converts it once into the f32 row-major tables the sharp
+//! carrier multiplies with ([`SharpInputs`]).
 
 use crate::TraceError;
 use crate::carrier::{CarrierInputs, SharpInputs};
 use crate::scene_file::LoadedScene;
 use sharp_colour::renderer_rgb::RendererRgb;
 use sharp_colour::{Observer, RgbSpace};
+use sharp_model::SharpBasis;
 use sharp_spectra::Grid;
-
-/// The sharp basis as plain row-major matrices (from a bundle or an in-process fit).
-#[derive(Clone, Debug)]
-pub struct BasisMatrices {
-    /// Grid of the basis.
-    pub grid: Grid,
-    /// m.
-    pub m: usize,
-    /// Pseudoinverse, m x n row-major.
-    pub pinv: Vec<f64>,
-    /// Sharp basis Q~, n x m row-major.
-    pub basis: Vec<f64>,
-}
-
-impl BasisMatrices {
-    /// From a `SharpBasis`-like pair of nalgebra matrices (basis n x m, pinv m x n).
-    pub fn from_nalgebra(
-        grid: Grid,
-        basis: &nalgebra::DMatrix<f64>,
-        pinv: &nalgebra::DMatrix<f64>,
-    ) -> Self {
-        let (n, m) = basis.shape();
-        Self {
-            grid,
-            m,
-            pinv: (0..m)
-                .flat_map(|k| (0..n).map(move |i| pinv[(k, i)]))
-                .collect(),
-            basis: (0..n)
-                .flat_map(|i| (0..m).map(move |k| basis[(i, k)]))
-                .collect(),
-        }
-    }
-}
 
 /// Builds the inputs every carrier needs for `loaded` on `grid`, in RGB working space `space`.
 pub fn carrier_inputs(
@@ -47,7 +18,7 @@ pub fn carrier_inputs(
     grid: &Grid,
     observer: &Observer,
     space: &RgbSpace,
-    sharp: Option<&BasisMatrices>,
+    sharp: Option<&SharpBasis>,
 ) -> Result<CarrierInputs, TraceError> {
     if observer.grid != *grid {
         return Err(TraceError::Setup(format!(
@@ -84,10 +55,6 @@ pub fn carrier_inputs(
         albedo_rgb: flat3(conv.albedo_matrix()),
         emission_rgb: flat3(conv.emission_matrix()),
         rgb_to_xyz,
-        sharp: sharp.map(|b| SharpInputs {
-            m: b.m,
-            pinv: f32v(&b.pinv),
-            basis: f32v(&b.basis),
-        }),
+        sharp: sharp.map(SharpInputs::from_basis),
     })
 }

@@ -6,9 +6,9 @@ use std::process::ExitCode;
 #[derive(clap::Subcommand)]
 pub enum BenchCommand {
     /// Fit speed: reduced versus direct solver, whole-fit time.
-    Fit(super::fit::BenchArgs),
+    Fit(super::bench_fit::BenchArgs),
     /// Render cost and colour error of every carrier on the same paths.
-    Render(super::render::BenchArgs),
+    Render(super::bench_render::BenchArgs),
     /// Conversion throughput of spectra to sharp coefficients.
     Convert(super::convert::BenchArgs),
 }
@@ -16,8 +16,8 @@ pub enum BenchCommand {
 /// Runs a `sharp bench` subcommand.
 pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
     match cmd {
-        BenchCommand::Fit(a) => super::fit::run_bench(a),
-        BenchCommand::Render(a) => super::render::run_bench(a),
+        BenchCommand::Fit(a) => super::bench_fit::run_bench(a),
+        BenchCommand::Render(a) => super::bench_render::run_bench(a),
         BenchCommand::Convert(a) => super::convert::run_bench(a),
     }
 }

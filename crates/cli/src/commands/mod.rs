@@ -1,11 +1,14 @@
 //! One module per subcommand: each defines its clap `Args` and a `run` function.
 
 pub mod bench;
+pub mod bench_fit;
+pub mod bench_render;
 pub mod codegen;
 pub mod convert;
 pub mod demo;
 pub mod eval;
 pub mod fit;
+pub mod fit_config;
 pub mod inspect;
 pub mod render;
 pub mod spectra;

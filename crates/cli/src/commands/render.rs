@@ -5,19 +5,20 @@ use crate::output::{warn, write_atomic};
 use anyhow::{Context, Result, bail};
 use sharp_bundle::Bundle;
 use sharp_colour::{Observer, RgbSpace};
+use sharp_model::{SharpBasis, error_stats_of_present};
+use sharp_pipeline::scene::{coverage_warnings, scene_request};
+use sharp_pipeline::{MChoice, run_fit};
+use sharp_report::compare::{delta_e_2000_map, reference_white};
+use sharp_report::de_map::{de_map_png, nice_scale};
 use sharp_spectra::Grid;
-use sharp_trace::bench::{BenchCase, bench_render};
-use sharp_trace::compare::{DeStats, delta_e_2000_map, reference_white};
-use sharp_trace::de_map::{de_map_png, nice_scale};
 use sharp_trace::dispatch::{CarrierChoice, render_carrier};
 use sharp_trace::image_out::{
     exr_bytes, png_bytes_srgb, read_exr, rgb_to_xyz_pixels, xyz_to_rgb_image,
 };
 use sharp_trace::integrator::PathSettings;
-use sharp_trace::job::{basis_from_bundle, coverage_warnings, fit_for_scene};
 use sharp_trace::render::RenderSettings;
 use sharp_trace::scene_file::{LoadOptions, LoadedScene, load_scene};
-use sharp_trace::setup::{BasisMatrices, carrier_inputs};
+use sharp_trace::setup::carrier_inputs;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -111,15 +112,16 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-struct Prepared {
-    loaded: LoadedScene,
-    observer: Observer,
-    space: RgbSpace,
-    grid: Grid,
-    bundle: Option<Bundle>,
+/// A loaded scene with everything its renders share.
+pub(crate) struct Prepared {
+    pub(crate) loaded: LoadedScene,
+    pub(crate) observer: Observer,
+    pub(crate) space: RgbSpace,
+    pub(crate) grid: Grid,
+    pub(crate) bundle: Option<Bundle>,
 }
 
-fn prepare(c: &Common) -> Result<Prepared> {
+pub(crate) fn prepare(c: &Common) -> Result<Prepared> {
     let space = RgbSpace::by_name(&c.space).with_context(|| {
         format!(
             "unknown RGB space '{}' (known: {})",
@@ -174,9 +176,9 @@ fn prepare(c: &Common) -> Result<Prepared> {
     })
 }
 
-fn basis_for(p: &Prepared, m: usize) -> Result<BasisMatrices> {
+pub(crate) fn basis_for(p: &Prepared, m: usize) -> Result<SharpBasis> {
     match &p.bundle {
-        Some(b) if b.m() == m => Ok(basis_from_bundle(b)),
+        Some(b) if b.m() == m => Ok(b.basis().clone()),
         Some(b) => bail!(
             "the bundle has m = {}, not {m}; fit one with `sharp fit --m {m}` or drop --m",
             b.m()
@@ -185,12 +187,17 @@ fn basis_for(p: &Prepared, m: usize) -> Result<BasisMatrices> {
             eprintln!(
                 "note: no --bundle given: fitting a sharp basis (m = {m}) for the scene's light and materials in process"
             );
-            Ok(fit_for_scene(&p.loaded, m)?)
+            let mut req = scene_request(&p.loaded, MChoice::Fixed(m));
+            // Only the basis is used: skip the baselines and the two-bounce evaluation.
+            req.drew_finlayson_baseline = false;
+            req.eval.baselines.clear();
+            req.eval.two_bounce_pairs = 0;
+            Ok(run_fit(&req, &mut |_| {})?.outcome.basis)
         }
     }
 }
 
-fn settings(c: &Common, progress: bool) -> RenderSettings {
+pub(crate) fn settings(c: &Common, progress: bool) -> RenderSettings {
     RenderSettings {
         width: c.size.0,
         height: c.size.1,
@@ -204,7 +211,7 @@ fn settings(c: &Common, progress: bool) -> RenderSettings {
     }
 }
 
-fn light_xyz(p: &Prepared) -> [f64; 3] {
+pub(crate) fn light_xyz(p: &Prepared) -> [f64; 3] {
     p.observer.light_to_xyz(&p.loaded.light.values).to_array()
 }
 
@@ -286,7 +293,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         reference_xyz.pixels = rgb_to_xyz_pixels(&refimg, &p.space);
         let white = reference_white(&reference_xyz, light_xyz(&p));
         let de = delta_e_2000_map(&reference_xyz, &r.image.pixels, white);
-        let stats = DeStats::of(&de);
+        let stats = error_stats_of_present(&de)
+            .context("no pixel of the render is comparable with the reference")?;
         let scale = nice_scale(stats.p99);
         write_atomic(map, &de_map_png(s.width, s.height, &de, scale)?)?;
         println!(
@@ -297,127 +305,6 @@ pub fn run(args: Args) -> Result<ExitCode> {
             stats.max,
             map.display()
         );
-    }
-    Ok(ExitCode::SUCCESS)
-}
-
-/// Arguments of `sharp bench render`.
-#[derive(clap::Args, Debug)]
-pub struct BenchArgs {
-    #[command(flatten)]
-    pub common: Common,
-    /// Sharp m values to run (default: the bundle's m, or 4,6,8 with in-process fits).
-    #[arg(long, value_delimiter = ',')]
-    pub m: Vec<usize>,
-    /// Renders per carrier; the fastest time counts.
-    #[arg(long, default_value_t = 1)]
-    pub repeats: u32,
-    /// Print the report as one JSON object.
-    #[arg(long)]
-    pub json: bool,
-    /// Also write the JSON report to this file.
-    #[arg(long)]
-    pub json_out: Option<PathBuf>,
-    /// Write each carrier's PNG into this directory (exposure 0).
-    #[arg(long)]
-    pub images: Option<PathBuf>,
-}
-
-/// Runs `sharp bench render`.
-pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
-    let p = prepare(&args.common)?;
-    let ms: Vec<usize> = if !args.m.is_empty() {
-        args.m.clone()
-    } else if let Some(b) = &p.bundle {
-        vec![b.m()]
-    } else {
-        vec![4, 6, 8]
-    };
-    let mut cases = vec![BenchCase {
-        choice: CarrierChoice::Rgb,
-        inputs: carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, None)?,
-    }];
-    for &m in &ms {
-        let basis = basis_for(&p, m)?;
-        cases.push(BenchCase {
-            choice: CarrierChoice::Sharp(m),
-            inputs: carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, Some(&basis))?,
-        });
-    }
-    let plain = carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, None)?;
-    cases.push(BenchCase {
-        choice: CarrierChoice::Spectral,
-        inputs: plain.clone(),
-    });
-    cases.push(BenchCase {
-        choice: CarrierChoice::Hero,
-        inputs: plain,
-    });
-    let s = settings(&args.common, false);
-    let report = bench_render(
-        &p.loaded.name,
-        &p.loaded.scene,
-        &cases,
-        &s,
-        args.repeats,
-        light_xyz(&p),
-        |label, secs| {
-            eprintln!("  {label:<12} {secs:8.2} s");
-        },
-    )?;
-    let json = serde_json::to_string_pretty(&report)?;
-    if let Some(path) = &args.json_out {
-        write_atomic(path, format!("{json}\n").as_bytes())?;
-    }
-    if let Some(dir) = &args.images {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: cannot create directory", dir.display()))?;
-        for c in &report.carriers {
-            if let Some(img) = &c.image {
-                let name = match c.m {
-                    Some(m) => format!("{}_sharp{m}.png", report.scene),
-                    None => format!("{}_{}.png", report.scene, c.carrier),
-                };
-                let (rgb, _) = xyz_to_rgb_image(img, &RgbSpace::srgb());
-                write_atomic(&dir.join(name), &png_bytes_srgb(&rgb, 0.0)?)?;
-            }
-        }
-    }
-    for c in &report.carriers {
-        if c.nonfinite_samples > 0 {
-            warn(format!(
-                "{}: {} NaN/inf path samples dropped",
-                c.carrier, c.nonfinite_samples
-            ));
-        }
-    }
-    if args.json {
-        println!("{json}");
-    } else {
-        println!(
-            "{} | light {} | {}x{} | {} spp | max depth {} | {} threads",
-            report.scene,
-            p.loaded.light.name,
-            s.width,
-            s.height,
-            s.spp,
-            s.path.max_depth,
-            rayon::current_num_threads()
-        );
-        println!(
-            "{:<12} {:>9} {:>9} {:>9} {:>9} {:>9}",
-            "carrier", "seconds", "relative", "dE med", "dE p99", "dE max"
-        );
-        for c in &report.carriers {
-            let label = match c.m {
-                Some(m) => format!("sharp m={m}"),
-                None => c.carrier.clone(),
-            };
-            println!(
-                "{label:<12} {:>9.2} {:>9.2} {:>9.3} {:>9.3} {:>9.3}",
-                c.seconds, c.relative_cost, c.de00.median, c.de00.p99, c.de00.max
-            );
-        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,15 +1,8 @@
 //! The carrier-independent colour inputs: scene spectra on the grid, observer, RGB conventions
 //! and (for the sharp carrier) the basis. Each carrier builds its own tables from these.
 
-/// Whether a scene spectrum is a reflectance or an emission (the RGB carrier converts the two
-/// differently; the others do not care).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SpectrumKind {
-    /// A reflectance factor in [0, 1].
-    Reflectance,
-    /// A relative spectral power distribution.
-    Emission,
-}
+use sharp_model::SharpBasis;
+pub use sharp_spectra::SpectrumKind;
 
 /// Every spectrum the scene refers to, sampled on the grid (f32, n values each).
 #[derive(Clone, Debug, Default)]
@@ -68,6 +61,22 @@ pub struct SharpInputs {
     pub pinv: Vec<f32>,
     /// The sharp basis Q~, n x m row-major (coefficients -> spectrum).
     pub basis: Vec<f32>,
+}
+
+impl SharpInputs {
+    /// The carrier's f32 row-major copy of a basis.
+    pub fn from_basis(b: &SharpBasis) -> SharpInputs {
+        let (n, m) = b.basis.shape();
+        SharpInputs {
+            m,
+            pinv: (0..m)
+                .flat_map(|k| (0..n).map(move |i| b.pinv[(k, i)] as f32))
+                .collect(),
+            basis: (0..n)
+                .flat_map(|i| (0..m).map(move |k| b.basis[(i, k)] as f32))
+                .collect(),
+        }
+    }
 }
 
 /// Everything carriers need, independent of which carrier is used.

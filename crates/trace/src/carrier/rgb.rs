@@ -55,7 +55,7 @@ impl Carrier for Rgb {
         let values = (0..t.len() as u32)
             .map(|id| match t.kinds[id as usize] {
                 SpectrumKind::Reflectance => mat3n(&inputs.albedo_rgb, t.get(id)),
-                SpectrumKind::Emission => mat3n(&inputs.emission_rgb, t.get(id)),
+                SpectrumKind::Illuminant => mat3n(&inputs.emission_rgb, t.get(id)),
             })
             .collect();
         Ok(RgbTables {

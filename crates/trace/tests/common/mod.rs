@@ -1,7 +1,9 @@
 //! Shared test fixtures: the project's Cornell box and a closed furnace box.
 #![allow(dead_code)]
 
+use nalgebra::{DMatrix, DVector};
 use sharp_colour::{Observer, RgbSpace};
+use sharp_model::SharpBasis;
 use sharp_spectra::Grid;
 use sharp_trace::camera::Camera;
 use sharp_trace::carrier::{CarrierInputs, SpectrumKind, SpectrumTable};
@@ -9,7 +11,7 @@ use sharp_trace::math::Vec3;
 use sharp_trace::mesh::Triangle;
 use sharp_trace::scene::{Material, Scene, Surface};
 use sharp_trace::scene_file::{LoadOptions, LoadedScene, load_scene};
-use sharp_trace::setup::{BasisMatrices, carrier_inputs};
+use sharp_trace::setup::carrier_inputs;
 use std::path::PathBuf;
 
 pub fn scene_path(name: &str) -> PathBuf {
@@ -29,28 +31,26 @@ pub fn load(name: &str, light: Option<&str>) -> LoadedScene {
 
 /// A "band" sharp basis: m indicator functions of equal wavelength bands. Products of
 /// piecewise-constant spectra are exact in it, so it is a perfectly sharp basis.
-pub fn band_basis(grid: Grid, m: usize) -> BasisMatrices {
+pub fn band_basis(grid: Grid, m: usize) -> SharpBasis {
     let n = grid.len();
     let band = |i: usize| (i * m / n).min(m - 1);
-    let counts: Vec<usize> = (0..m)
-        .map(|k| (0..n).filter(|&i| band(i) == k).count())
+    let counts: Vec<f64> = (0..m)
+        .map(|k| (0..n).filter(|&i| band(i) == k).count() as f64)
         .collect();
-    let mut basis = vec![0.0; n * m];
-    let mut pinv = vec![0.0; m * n];
-    for i in 0..n {
-        let k = band(i);
-        basis[i * m + k] = 1.0;
-        pinv[k * n + i] = 1.0 / counts[k] as f64;
-    }
-    BasisMatrices {
+    let basis = DMatrix::from_fn(n, m, |i, k| if band(i) == k { 1.0 } else { 0.0 });
+    let q = DMatrix::from_fn(n, m, |i, k| basis[(i, k)] / counts[k].sqrt());
+    let t = DMatrix::from_diagonal(&DVector::from_iterator(m, counts.iter().map(|c| c.sqrt())));
+    let pinv = DMatrix::from_fn(m, n, |k, i| basis[(i, k)] / counts[k]);
+    SharpBasis {
         grid,
-        m,
-        pinv,
+        q,
+        t,
         basis,
+        pinv,
     }
 }
 
-pub fn inputs(loaded: &LoadedScene, sharp: Option<&BasisMatrices>) -> CarrierInputs {
+pub fn inputs(loaded: &LoadedScene, sharp: Option<&SharpBasis>) -> CarrierInputs {
     let grid = loaded.scene_grid;
     carrier_inputs(
         loaded,
@@ -68,7 +68,7 @@ pub fn furnace(albedo: f64, emission: f64) -> (Scene, CarrierInputs) {
     let grid = Grid::default();
     let n = grid.len();
     let mut table = SpectrumTable::new(n);
-    let e = table.push("emission", SpectrumKind::Emission, &vec![emission; n]);
+    let e = table.push("emission", SpectrumKind::Illuminant, &vec![emission; n]);
     let a = table.push("albedo", SpectrumKind::Reflectance, &vec![albedo; n]);
     let materials = vec![Material {
         name: "furnace".into(),
@@ -95,7 +95,7 @@ pub fn furnace(albedo: f64, emission: f64) -> (Scene, CarrierInputs) {
     let observer = Observer::cie1931_2(&grid);
     let conv = sharp_colour::renderer_rgb::RendererRgb::new(&observer, &RgbSpace::srgb());
     let f32v = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
-    let flat3 = |m: &nalgebra::DMatrix<f64>| {
+    let flat3 = |m: &DMatrix<f64>| {
         (0..3)
             .flat_map(|r| (0..n).map(move |c| m[(r, c)] as f32))
             .collect()
@@ -114,11 +114,7 @@ pub fn furnace(albedo: f64, emission: f64) -> (Scene, CarrierInputs) {
         albedo_rgb: flat3(conv.albedo_matrix()),
         emission_rgb: flat3(conv.emission_matrix()),
         rgb_to_xyz: [0, 1, 2].map(|r| [0, 1, 2].map(|c| m[(r, c)] as f32)),
-        sharp: Some(sharp_trace::carrier::SharpInputs {
-            m: 3,
-            pinv: f32v(&b.pinv),
-            basis: f32v(&b.basis),
-        }),
+        sharp: Some(sharp_trace::carrier::SharpInputs::from_basis(&b)),
     };
     (scene, inputs)
 }

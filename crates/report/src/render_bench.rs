@@ -1,13 +1,14 @@
 //! The render benchmark: every carrier on the same paths in one process, timed, and compared
 //! with the spectral reference per pixel (CIEDE2000, emitter pixels excluded).
 
-use crate::TraceError;
-use crate::carrier::CarrierInputs;
-use crate::compare::{DeStats, delta_e_2000_map, reference_white};
-use crate::dispatch::{CarrierChoice, render_carrier};
-use crate::render::{RenderSettings, XyzImage};
-use crate::scene::Scene;
+use crate::compare::{delta_e_2000_map, reference_white};
 use serde::Serialize;
+use sharp_model::{ErrorStats, error_stats_of_present};
+use sharp_trace::TraceError;
+use sharp_trace::carrier::CarrierInputs;
+use sharp_trace::dispatch::{CarrierChoice, render_carrier};
+use sharp_trace::render::{RenderSettings, XyzImage};
+use sharp_trace::scene::Scene;
 
 /// One carrier's row of the benchmark.
 #[derive(Clone, Debug, Serialize)]
@@ -21,8 +22,8 @@ pub struct CarrierResult {
     pub seconds: f64,
     /// seconds / seconds of RGB.
     pub relative_cost: f64,
-    /// CIEDE2000 against the spectral render.
-    pub de00: DeStats,
+    /// CIEDE2000 against the spectral render (`None` when no pixel is comparable).
+    pub de00: Option<ErrorStats>,
     /// Samples dropped as NaN/inf (reported, not serialised in the table).
     #[serde(skip)]
     pub nonfinite_samples: u64,
@@ -101,7 +102,7 @@ pub fn bench_render(
                 },
                 seconds: best[i],
                 relative_cost: best[i] / best[rgb],
-                de00: DeStats::of(&de),
+                de00: error_stats_of_present(&de),
                 nonfinite_samples: images[i].nonfinite_samples,
                 image: Some(images[i].clone()),
             }

@@ -36,6 +36,13 @@ pub fn error_stats(values: &[f64]) -> Option<ErrorStats> {
     })
 }
 
+/// [`error_stats`] of the values that are present (for example the per-pixel differences of
+/// an image, where emitter pixels have none). `None` when no value is present.
+pub fn error_stats_of_present(values: &[Option<f64>]) -> Option<ErrorStats> {
+    let present: Vec<f64> = values.iter().flatten().copied().collect();
+    error_stats(&present)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

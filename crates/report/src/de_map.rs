@@ -1,8 +1,8 @@
 //! A false-colour map of per-pixel CIEDE2000 with a legend bar and tick labels (drawn with a
 //! built-in 3 x 5 pixel digit font, so no font file is needed).
 
-use crate::TraceError;
-use crate::image_out::png_bytes_rgb8;
+use sharp_trace::TraceError;
+use sharp_trace::image_out::png_bytes_rgb8;
 
 /// Colour ramp stops (position, RGB): dark blue, cyan, green, yellow, red.
 const RAMP: [(f32, [f32; 3]); 5] = [

@@ -1,0 +1,94 @@
+//! Scenes and bundles: the fit request of a loaded scene, and whether a bundle's fit covers
+//! the lights and reflectances a scene uses (a basis used outside its fit can be worse than
+//! RGB, so every tool that renders with a bundle says so).
+
+use crate::provenance::hash_set;
+use crate::request::{FitRequest, MChoice};
+use sharp_bundle::Bundle;
+use sharp_spectra::{SampledSpectrum, SpectrumKind, SpectrumSet};
+use sharp_trace::scene_file::LoadedScene;
+
+/// Second-bounce pairs the solver samples when a scene has many materials (it uses all
+/// pairs otherwise).
+pub const SCENE_MAX_SOLVER_PAIRS: usize = 20_000;
+
+/// The scene's light and base reflectances as spectrum sets (a scene fit's inputs).
+pub fn scene_sets(loaded: &LoadedScene) -> (SpectrumSet, SpectrumSet) {
+    let grid = loaded.scene_grid;
+    let mut lights = SpectrumSet::new(grid, SpectrumKind::Illuminant);
+    lights.spectra.push(SampledSpectrum::new(
+        loaded.light.name.clone(),
+        grid,
+        loaded.light.values.clone(),
+    ));
+    let mut materials = SpectrumSet::new(grid, SpectrumKind::Reflectance);
+    for s in &loaded.base_reflectances {
+        materials
+            .spectra
+            .push(SampledSpectrum::new(s.name.clone(), grid, s.values.clone()));
+    }
+    (lights, materials)
+}
+
+/// A request fitting exactly the scene's light and base reflectances, with the inputs named
+/// `scene:<name> light` and `scene:<name> reflectances`.
+pub fn scene_request(loaded: &LoadedScene, m: MChoice) -> FitRequest {
+    let (lights, materials) = scene_sets(loaded);
+    let q = materials.len();
+    let inputs = vec![
+        hash_set(&format!("scene:{} light", loaded.name), &lights),
+        hash_set(&format!("scene:{} reflectances", loaded.name), &materials),
+    ];
+    let mut req = FitRequest::new(lights, materials, m);
+    if q * q > SCENE_MAX_SOLVER_PAIRS {
+        req.fit.second_bounce_pairs = SCENE_MAX_SOLVER_PAIRS;
+    }
+    req.inputs = Some(inputs);
+    req
+}
+
+/// Warnings for scene lights and reflectances that the bundle's fit did not include.
+pub fn coverage_warnings(bundle: &Bundle, loaded: &LoadedScene) -> Vec<String> {
+    let mut out = Vec::new();
+    let missing_lights: Vec<&str> = loaded
+        .light_sources
+        .iter()
+        .filter(|l| bundle.in_fit_light(l).is_none())
+        .map(|s| s.as_str())
+        .collect();
+    if !missing_lights.is_empty() {
+        out.push(format!(
+            "the bundle's fit did not include the light {} (fitted: {}); sharp colours may be \
+             less accurate",
+            missing_lights.join(", "),
+            bundle
+                .lights()
+                .iter()
+                .map(|l| l.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    let missing: Vec<&str> = loaded
+        .base_reflectances
+        .iter()
+        .filter(|s| bundle.in_fit_material(&s.name).is_none())
+        .map(|s| s.name.as_str())
+        .collect();
+    if !missing.is_empty() {
+        let shown: Vec<&str> = missing.iter().take(5).copied().collect();
+        out.push(format!(
+            "the bundle's fit did not include {} of the scene's {} reflectances ({}{}); sharp \
+             colours may be less accurate",
+            missing.len(),
+            loaded.base_reflectances.len(),
+            shown.join(", "),
+            if missing.len() > shown.len() {
+                ", ..."
+            } else {
+                ""
+            }
+        ));
+    }
+    out
+}
