@@ -15,6 +15,16 @@ step() { printf '\n==> %s\n' "$*"; }
 step "Test fixtures are what scripts/make_fixtures.py generates"
 python3 scripts/make_fixtures.py --check-only
 
+step "Formatting (cargo fmt --check, rustfmt.toml)"
+cargo fmt --all -- --check
+
+step "Lints (cargo clippy --workspace --all-targets -D warnings, [workspace.lints])"
+cargo clippy --workspace --all-targets --locked -- -D warnings
+
+step "Unused dependencies (cargo machete)"
+command -v cargo-machete >/dev/null || cargo install cargo-machete --locked --version 0.9.2
+cargo machete
+
 step "Rust tests (cargo test --workspace)"
 cargo test --workspace --locked
 
@@ -27,9 +37,12 @@ step "Python environment"
 scripts/setup_venv.sh
 PY="${SHARP_VENV:-$PWD/.venv}/bin/python"
 
-step "Building the sharp binary used by the verification scripts"
-cargo build --locked -p sharp-cli
+# The binary `cargo test` built for the CLI tests (same profile): nothing is compiled twice.
 export SHARP_BIN="$PWD/target/debug/sharp"
+if [ ! -x "$SHARP_BIN" ]; then
+  step "Building the sharp binary used by the verification scripts"
+  cargo build --locked -p sharp-cli
+fi
 
 for script in scripts/verify_*.py; do
   step "python $script"

@@ -9,8 +9,22 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+/// The binary, with SIGINT and SIGTERM at their default disposition whatever this test
+/// inherited: a shell without job control (`nohup`, `cmd &`, some CI runners) starts its
+/// children with SIGINT ignored, and an ignored SIGINT would let every interrupted fit run to
+/// completion.
 fn sharp() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_sharp"))
+    use std::os::unix::process::CommandExt;
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_sharp"));
+    // SAFETY: `signal` is async-signal-safe, and nothing else runs between fork and exec.
+    unsafe {
+        cmd.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
+            libc::signal(libc::SIGTERM, libc::SIG_DFL);
+            Ok(())
+        });
+    }
+    cmd
 }
 
 fn inspect_ok(path: &Path) -> bool {

@@ -10,6 +10,22 @@
 //! The output table ([`table`]) embeds a [`Manifest`] (bundle checksum and SHA-256, input
 //! hashes, options, tool version), so a build system can skip conversion when nothing changed
 //! ([`is_up_to_date`]); the same inputs always encode to the same bytes.
+//!
+//! ```
+//! use sharp_bundle::example_bundle;
+//! use sharp_convert::{Projector, one_bounce_de00};
+//!
+//! let bundle = example_bundle();
+//! let projector = Projector::from_bundle(&bundle);
+//! // A light and a material the bundle was fitted on, projected like any other spectrum.
+//! let light = bundle.spectra().unwrap().lights[0].clone();
+//! let material = bundle.spectra().unwrap().materials[0].clone();
+//! let (lc, mc) = (projector.project(&light), projector.project(&material));
+//! assert_eq!(lc.len(), bundle.m());
+//! // Its one-bounce colour error against the exact 61-sample product.
+//! let de = one_bounce_de00(&bundle, &light, &lc, &material, &mc);
+//! assert!(de.is_finite() && de < 5.0, "dE00 {de}");
+//! ```
 
 pub mod bench;
 mod convert;

@@ -7,10 +7,10 @@ use crate::compare::{delta_e_2000_map, reference_white};
 use crate::de_map::{de_map_png, nice_scale};
 use crate::fit_scene::fit_scene;
 use crate::model::{DemoReport, LightSection, Row};
+use crate::progress::Progress;
 use crate::published::published_for;
 use crate::render_bench::{BenchCase, bench_render};
 use crate::{DemoError, html, plot};
-use indicatif::{ProgressBar, ProgressStyle};
 use sharp_basis::Solver;
 use sharp_colour::{Cat, Observer, RgbSpace, Xyz, cat_matrix};
 use sharp_model::error_stats_of_present;
@@ -167,10 +167,9 @@ pub fn run_demo(
     };
     let fits_per_light = plan.sharp_m.len() + plan.drew_finlayson_m.len();
     let renders_per_light = (fits_per_light + 3) * plan.repeats as usize + 1;
-    let bar = ProgressBar::new((plan.lights.len() * (fits_per_light + renders_per_light)) as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    let mut bar = Progress::new(
+        Some((plan.lights.len() * (fits_per_light + renders_per_light)) as u64),
+        "demo: loading the scene",
     );
     let mut sections = Vec::new();
     let mut bundles = Vec::new();
@@ -204,7 +203,7 @@ pub fn run_demo(
                     .map(|&m| ("drew-finlayson", m, Solver::DrewFinlayson)),
             );
         for (representation, m, solver) in fits {
-            bar.set_message(format!("{label}: fitting {representation} m = {m}"));
+            bar.message(format!("{label}: fitting {representation} m = {m}"));
             let fit = fit_scene(&loaded, &observer, m, solver, plan.two_bounce_pairs)?;
             let file = format!(
                 "bundles/{light}_{}{m}.sharp",
@@ -296,7 +295,7 @@ pub fn run_demo(
             plan.repeats,
             light_xyz,
             |l, _| {
-                bar.set_message(format!("{label}: rendered {l}"));
+                bar.message(format!("{label}: rendered {l}"));
                 bar.inc(1);
             },
         )
@@ -320,7 +319,7 @@ pub fn run_demo(
             .unwrap_or(rgb_seconds);
         let hero_spp =
             ((plan.spp as f64 * target / report.carriers[hero_at].seconds).round() as u32).max(1);
-        bar.set_message(format!("{label}: hero at equal time ({hero_spp} spp)"));
+        bar.message(format!("{label}: hero at equal time ({hero_spp} spp)"));
         let hero = render_carrier(
             CarrierChoice::Hero,
             &loaded.scene,
@@ -394,7 +393,7 @@ pub fn run_demo(
         }
         sections.push(LightSection { light: label, rows });
     }
-    bar.finish_and_clear();
+    bar.finish();
     notes.push(
         "PCA rows (Peercy 1993, m x m light matrices) are evaluated on the fit's colour pairs only: the path tracer has no m x m matrix carrier.".into(),
     );

@@ -11,6 +11,33 @@
 //! [`carrier::CarrierInputs`] (the spectra, observer, RGB convention, sharp basis); each
 //! carrier builds its tables from the inputs; [`render::render`] produces an XYZ image that
 //! [`image_out`] writes as EXR/PNG.
+//!
+//! The renderer takes a scene and, for the sharp carrier, a [`sharp_model::SharpBasis`]; where
+//! the basis came from (a bundle, a fit) is the caller's business.
+//!
+//! ```
+//! use sharp_colour::{Observer, RgbSpace};
+//! use sharp_spectra::Grid;
+//! use sharp_trace::dispatch::{CarrierChoice, render_carrier};
+//! use sharp_trace::render::RenderSettings;
+//! use sharp_trace::scene_file::{LoadOptions, load_scene};
+//! use sharp_trace::setup::carrier_inputs;
+//!
+//! let grid = Grid::default();
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/scenes/cornell_box.toml");
+//! let opts = LoadOptions { grid, light: None, observer: "cie1931-2".into() };
+//! let loaded = load_scene(std::path::Path::new(path), &opts).unwrap();
+//! let inputs = carrier_inputs(&loaded, &grid, &Observer::cie1931_2(&grid), &RgbSpace::srgb(), None)
+//!     .unwrap();
+//! let settings = RenderSettings { width: 8, height: 8, spp: 1, seed: 1, progress: false,
+//!     path: Default::default() };
+//! let rgb = render_carrier(CarrierChoice::Rgb, &loaded.scene, &inputs, &settings).unwrap();
+//! let spectral = render_carrier(CarrierChoice::Spectral, &loaded.scene, &inputs, &settings)
+//!     .unwrap();
+//! // Same paths, different colour carriers: the images have the same size and light mask.
+//! assert_eq!(rgb.image.light_mask, spectral.image.light_mask);
+//! assert!(spectral.image.pixels.iter().all(|p| p.iter().all(|v| v.is_finite())));
+//! ```
 
 pub mod bvh;
 pub mod camera;

@@ -13,6 +13,9 @@ use std::time::Instant;
 
 /// Arguments of `sharp bench fit`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  sharp bench fit --m-min 4 --m-max 9
+  sharp bench fit --lights D65,A --materials colorchecker24 --json")]
 pub struct BenchArgs {
     /// Lights of the reduced-versus-direct comparison.
     #[arg(long, value_delimiter = ',', default_value = "D65")]

@@ -14,6 +14,9 @@ use std::process::ExitCode;
 
 /// Arguments of `sharp bench render`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  sharp bench render config/scenes/cornell_box.toml --light a --m 4,6,8 --spp 8 --size 128x128
+  sharp bench render config/scenes/cornell_box_textured.toml --light f2 --m 8 --json")]
 pub struct BenchArgs {
     #[command(flatten)]
     pub common: Common,

@@ -6,7 +6,6 @@
 
 use crate::output;
 use anyhow::{Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use sharp_basis::evaluate::{
     Baseline, DEFAULT_PAIR_SEED, DEFAULT_TWO_BOUNCE_PAIRS, EvalOptions, LabReference, evaluate,
@@ -14,11 +13,10 @@ use sharp_basis::evaluate::{
 use sharp_basis::{BounceErrors, LightErrors};
 use sharp_bundle::Bundle;
 use sharp_colour::Observer;
+use sharp_report::progress::Progress;
 use sharp_spectra::{Grid, SpectrumSet};
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Duration;
 
 /// Arguments of `sharp eval`.
 #[derive(clap::Args, Debug)]
@@ -208,34 +206,25 @@ pub(crate) fn load_materials(specs: &[String], grid: &Grid) -> Result<SpectrumSe
     Ok(set)
 }
 
-/// A progress spinner on stderr for a stage that can take over a second; hidden when stderr
-/// is not a terminal (pipes, tests, CI).
-pub(crate) struct Spinner(ProgressBar);
+/// A spinner for one command stage: the workspace's one progress display
+/// ([`sharp_report::progress::Progress`]), a plain line per stage when stderr is not a
+/// terminal.
+pub(crate) struct Spinner(Progress);
 
 impl Spinner {
     /// Starts a spinner with `message`.
     pub(crate) fn new(message: impl Into<String>) -> Spinner {
-        let bar = if std::io::stderr().is_terminal() {
-            ProgressBar::new_spinner()
-        } else {
-            ProgressBar::hidden()
-        };
-        if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} [{elapsed}]") {
-            bar.set_style(style);
-        }
-        bar.set_message(message.into());
-        bar.enable_steady_tick(Duration::from_millis(100));
-        Spinner(bar)
+        Spinner(Progress::new(None, message))
     }
 
-    /// Replaces the message.
+    /// Replaces the message (a new line in a log).
     pub(crate) fn message(&self, message: impl Into<String>) {
-        self.0.set_message(message.into());
+        self.0.message(message);
     }
 
     /// Removes the spinner.
     pub(crate) fn finish(self) {
-        self.0.finish_and_clear();
+        self.0.finish();
     }
 }
 

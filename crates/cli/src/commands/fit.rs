@@ -20,6 +20,10 @@ use std::process::ExitCode;
 
 /// Arguments of `sharp fit`.
 #[derive(clap::Args, Debug, Default)]
+#[command(after_help = "Examples:
+  sharp fit --lights D65 --materials munsell1269 --m 8 --out d65.sharp
+  sharp fit --lights D65,A,F2 --materials colorchecker24 --m auto --target-de 1.0 --out joint.sharp
+  sharp fit --config config/fits/munsell-a.toml")]
 pub struct Args {
     /// Lights: library illuminant names (D65, A, F2, LED-B1, ...) or spectrum files;
     /// comma-separated or repeated.

@@ -71,6 +71,10 @@ pub struct Common {
 
 /// Arguments of `sharp render`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  sharp render config/scenes/cornell_box.toml --carrier spectral --light a --out box.exr
+  sharp render config/scenes/cornell_box.toml --carrier sharp --m 6 --light a --out box6.exr
+  sharp render config/scenes/cornell_box.toml --carrier sharp --bundle box.sharp --light a --out box.exr --reference spectral.exr --de-map de.png")]
 pub struct Args {
     #[command(flatten)]
     pub common: Common,
