@@ -560,3 +560,62 @@ mod textures {
         assert!(!out2.exists() && !dir.path().join("rgbonly.sharp.exr").exists());
     }
 }
+
+#[test]
+fn many_inputs_outside_the_fit_are_summarised_and_listed_with_verbose() {
+    let dir = tempfile::tempdir().unwrap();
+    let b = fitted_bundle(dir.path());
+    let out = dir.path().join("cc.json");
+    let args = |verbose: bool| {
+        let mut a = vec![
+            "convert".to_string(),
+            b.to_str().unwrap().to_string(),
+            "--materials".into(),
+            "cie13.3-tcs".into(),
+            "--out".into(),
+            out.to_str().unwrap().to_string(),
+        ];
+        if verbose {
+            a.push("--verbose".into());
+        }
+        a
+    };
+    let run = |verbose: bool| {
+        let a = args(verbose);
+        ok(&sharp(&a.iter().map(String::as_str).collect::<Vec<_>>()))
+    };
+    let summary = run(false);
+    let lines = summary
+        .lines()
+        .filter(|l| l.contains("not in the bundle's fit"))
+        .count();
+    assert_eq!(lines, 1, "{summary}");
+    assert!(
+        summary.contains("24 inputs are not in the bundle's fit"),
+        "{summary}"
+    );
+    let t = json(&out);
+    // The summary names the worst material first: the largest max_de00 in the table.
+    let worst = t["materials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .max_by(|a, b| {
+            let de = |v: &serde_json::Value| v["estimate"]["max_de00"].as_f64().unwrap();
+            de(a).total_cmp(&de(b))
+        })
+        .unwrap()["name"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        summary.contains(&format!("worst one-bounce errors: material '{worst}'")),
+        "{summary}"
+    );
+    let all = run(true);
+    let lines = all
+        .lines()
+        .filter(|l| l.contains("not in the bundle's fit"))
+        .count();
+    assert_eq!(lines, outside, "{all}");
+}

@@ -49,8 +49,11 @@ pub struct ConvertOutput {
     pub table: Vec<u8>,
     /// Coefficient textures: (path, EXR bytes).
     pub textures: Vec<(PathBuf, Vec<u8>)>,
-    /// Every warning, in input order.
+    /// Every warning except the "outside the fit" ones, in input order.
     pub warnings: Vec<String>,
+    /// One warning per light or material outside the bundle's fit, with its own one-bounce
+    /// error (a command prints a summary of these, or all of them when asked).
+    pub outside_fit: Vec<String>,
     /// The entries, for reporting.
     pub entries: Vec<Entry>,
 }
@@ -129,6 +132,7 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
     let manifest = request.manifest(bundle)?;
     let projector = Projector::from_bundle(bundle);
     let mut warnings = Vec::new();
+    let mut outside_fit = Vec::new();
     let mut entries: Vec<Entry> = Vec::new();
     let mut seen: HashMap<(Role, String), String> = HashMap::new();
     let mut light_partners: Option<Partners> = None;
@@ -238,7 +242,7 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
                     })
                 };
                 if let Some(e) = &estimate {
-                    warnings.push(format!(
+                    outside_fit.push(format!(
                         "{} '{}' ({}) is not in the bundle's fit, so the bundle's accuracy claim does not cover it; its own one-bounce error against the bundle's {} {}: max ΔE00 {:.3} (against '{}'), mean {:.3}{}",
                         role.name(),
                         r.name,
@@ -262,7 +266,8 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
             }
         }
     }
-    if request.strict && !warnings.is_empty() {
+    if request.strict && !(warnings.is_empty() && outside_fit.is_empty()) {
+        warnings.extend(outside_fit);
         return Err(ConvertError::Strict(warnings));
     }
     let (records, texture_bytes) = convert_textures(bundle, request, &mut warnings)?;
@@ -274,6 +279,7 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
         table,
         textures: texture_bytes,
         warnings,
+        outside_fit,
         entries,
     })
 }

@@ -6,7 +6,7 @@ use crate::ConvertError;
 use crate::entry::Role;
 use sharp_bundle::Bundle;
 use sharp_spectra::ingest::IngestOptions;
-use sharp_spectra::{Diagnostic, SpectrumKind, library, load};
+use sharp_spectra::{Diagnostic, SampledSpectrum, SpectrumKind, check_light, library, load};
 use std::path::Path;
 
 /// A spectrum an input spec resolved to.
@@ -29,8 +29,32 @@ fn diagnostics_text(ds: &[Diagnostic]) -> String {
 }
 
 /// Resolves one spec of `role`. Warnings (resampling, clamping, ...) are appended to
-/// `warnings`; under `strict` the spectra reader already turned them into errors.
+/// `warnings`; under `strict` the spectra reader already turned them into errors. A light
+/// that is zero or not finite on the bundle's grid is refused with the message every command
+/// gives ([`sharp_spectra::check_light`]).
 pub fn resolve(
+    bundle: &Bundle,
+    role: Role,
+    spec: &str,
+    strict: bool,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Resolved>, ConvertError> {
+    let resolved = resolve_spec(bundle, role, spec, strict, warnings)?;
+    if role == Role::Light {
+        for r in &resolved {
+            if let Some(values) = &r.spectrum {
+                let light = SampledSpectrum::new(r.name.clone(), bundle.grid(), values.clone());
+                check_light(&light).map_err(|message| ConvertError::Input {
+                    spec: spec.to_string(),
+                    message,
+                })?;
+            }
+        }
+    }
+    Ok(resolved)
+}
+
+fn resolve_spec(
     bundle: &Bundle,
     role: Role,
     spec: &str,

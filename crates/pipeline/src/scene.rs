@@ -6,13 +6,51 @@ use crate::provenance::hash_set;
 use crate::request::{FitRequest, MChoice};
 use sharp_bundle::Bundle;
 use sharp_spectra::{SampledSpectrum, SpectrumKind, SpectrumSet};
+use sharp_trace::scene::Surface;
 use sharp_trace::scene_file::LoadedScene;
 
 /// Second-bounce pairs the solver samples when a scene has many materials (it uses all
 /// pairs otherwise).
 pub const SCENE_MAX_SOLVER_PAIRS: usize = 20_000;
 
-/// The scene's light and base reflectances as spectrum sets (a scene fit's inputs).
+/// Film thicknesses sampled per thin-film material (evenly over its range).
+pub const THIN_FILM_THICKNESSES: usize = 8;
+/// Incidence cosines sampled per thickness (evenly over 0.2..=1, the angles a render meets
+/// most).
+pub const THIN_FILM_ANGLES: usize = 5;
+
+/// The reflectances the scene's thin-film materials produce over the thicknesses and angles
+/// the renderer meets, named `<material>:thin-film t=<nm> cos=<cosine>`.
+pub fn thin_film_spectra(loaded: &LoadedScene) -> Vec<SampledSpectrum> {
+    let grid = loaded.scene_grid;
+    let mut out = Vec::new();
+    for material in &loaded.scene.materials {
+        let Surface::ThinFilm(film) = &material.surface else {
+            continue;
+        };
+        for ti in 0..THIN_FILM_THICKNESSES {
+            let f = ti as f32 / (THIN_FILM_THICKNESSES - 1) as f32;
+            let t = film.thickness_min_nm + f * (film.thickness_max_nm - film.thickness_min_nm);
+            for ai in 0..THIN_FILM_ANGLES {
+                let cos = 0.2 + 0.8 * ai as f32 / (THIN_FILM_ANGLES - 1) as f32;
+                let values = grid
+                    .wavelengths()
+                    .iter()
+                    .map(|&w| film.reflectance(w as f32, t, cos) as f64)
+                    .collect();
+                out.push(SampledSpectrum::new(
+                    format!("{}:thin-film t={t:.0}nm cos={cos:.2}", material.name),
+                    grid,
+                    values,
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// The scene's light and every reflectance it renders (base reflectances, texture chips, and
+/// the thin-film spectra of [`thin_film_spectra`]) as spectrum sets: a scene fit's inputs.
 pub fn scene_sets(loaded: &LoadedScene) -> (SpectrumSet, SpectrumSet) {
     let grid = loaded.scene_grid;
     let mut lights = SpectrumSet::new(grid, SpectrumKind::Illuminant);
@@ -27,6 +65,7 @@ pub fn scene_sets(loaded: &LoadedScene) -> (SpectrumSet, SpectrumSet) {
             .spectra
             .push(SampledSpectrum::new(s.name.clone(), grid, s.values.clone()));
     }
+    materials.spectra.extend(thin_film_spectra(loaded));
     (lights, materials)
 }
 

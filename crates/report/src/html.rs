@@ -2,6 +2,7 @@
 //! relatively), so the page and `report.json` always show the same numbers.
 
 use crate::model::{DeStats, DemoReport, LightSection, Row};
+use crate::verdict::{GLOSSARY, equal_time_met, verdict};
 use std::fmt::Write;
 
 fn escape(s: &str) -> String {
@@ -32,8 +33,13 @@ fn label(row: &Row) -> String {
         ("drew-finlayson", Some(m)) => format!("Drew-Finlayson m = {m}"),
         ("sharp", Some(m)) => format!("sharp m = {m}"),
         ("hero", _) => format!(
-            "hero wavelengths (4), equal time, {} spp",
-            row.spp.unwrap_or(0)
+            "hero wavelengths (4), equal time, {} spp{}",
+            row.spp.unwrap_or(0),
+            if equal_time_met(row) == Some(false) {
+                " (equal time not met: see its relative cost)"
+            } else {
+                ""
+            }
         ),
         ("spectral", Some(n)) => format!("full spectral ({n} samples)"),
         (r, _) => r.to_string(),
@@ -94,6 +100,11 @@ pub fn report_html(report: &DemoReport) -> String {
     let _ = writeln!(out, "<h1>sharp: spectral rendering at RGB cost</h1>");
     let _ = writeln!(
         out,
+        "<p class=\"verdict\"><strong>{}</strong></p>",
+        escape(&verdict(report))
+    );
+    let _ = writeln!(
+        out,
         "<p>Scene <code>{}</code>, {} x {} pixels, {} samples per pixel, max depth {}. \
          dE00 per pixel against the full spectral render on the same paths (light-source pixels \
          excluded), Lab {}. Relative cost is render time against the RGB carrier in the same run. \
@@ -140,6 +151,11 @@ pub fn report_html(report: &DemoReport) -> String {
         }
         let _ = writeln!(out, "</div>");
     }
+    let _ = writeln!(out, "<h2>What the columns mean</h2><dl>");
+    for (term, meaning) in GLOSSARY {
+        let _ = writeln!(out, "<dt>{}</dt><dd>{}</dd>", escape(term), escape(meaning));
+    }
+    let _ = writeln!(out, "</dl>");
     if !report.notes.is_empty() {
         let _ = writeln!(out, "<h2>Notes</h2><ul>");
         for n in &report.notes {

@@ -39,6 +39,7 @@ pub mod plot;
 pub mod progress;
 pub mod published;
 pub mod render_bench;
+pub mod verdict;
 
 pub use demo::{DemoPlan, default_scene, run_demo};
 pub use model::{DeStats, DemoReport, LightSection, Published, Row};

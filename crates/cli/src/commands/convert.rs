@@ -29,6 +29,10 @@ pub enum RgbEncodingArg {
 }
 
 /// Arguments of `sharp convert`.
+#[command(after_help = "Examples:
+  sharp convert scene.sharp --materials scene_materials.csv --lights D65 --out coeffs.json
+  sharp convert scene.sharp --materials colorchecker24 --format bin --out chips.bin --verbose
+  sharp convert scene.sharp --rgb-texture albedo.png --rgb-encoding srgb --out textures.json")]
 #[derive(clap::Args)]
 pub struct Args {
     /// The `.sharp` bundle.
@@ -66,6 +70,10 @@ pub struct Args {
     /// Table encoding.
     #[arg(long, value_enum, default_value = "json")]
     pub format: Format,
+    /// Print one warning per input outside the bundle's fit (default: a summary when there
+    /// are more than three).
+    #[arg(long)]
+    pub verbose: bool,
     /// Fail on any warning, including inputs outside the bundle's fit.
     #[arg(long)]
     pub strict: bool,
@@ -125,6 +133,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     for w in &output.warnings {
         warn(w);
     }
+    print_outside_fit(&output, args.verbose);
     for (path, bytes) in &output.textures {
         write_atomic(path, bytes)?;
     }
@@ -204,4 +213,46 @@ pub fn run_bench(args: BenchArgs) -> anyhow::Result<ExitCode> {
         t.checksum_batched, t.checksum_single
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// Inputs outside the bundle's fit: each one with `--verbose` (or when there are few), else a
+/// summary with the worst cases, so a pipeline log stays readable.
+fn print_outside_fit(output: &sharp_convert::ConvertOutput, verbose: bool) {
+    const SHOWN: usize = 3;
+    if verbose || output.outside_fit.len() <= SHOWN {
+        for w in &output.outside_fit {
+            warn(w);
+        }
+        return;
+    }
+    let mut outside: Vec<&sharp_convert::Entry> = output
+        .entries
+        .iter()
+        .filter(|e| !e.in_fit && e.estimate.is_some())
+        .collect();
+    outside.sort_by(|a, b| {
+        let de = |e: &sharp_convert::Entry| e.estimate.as_ref().map_or(0.0, |x| x.max_de00);
+        de(b).total_cmp(&de(a))
+    });
+    let worst: Vec<String> = outside
+        .iter()
+        .take(SHOWN)
+        .filter_map(|e| {
+            e.estimate.as_ref().map(|x| {
+                format!(
+                    "{} '{}' max ΔE00 {:.3} (against '{}')",
+                    e.role.name(),
+                    e.name,
+                    x.max_de00,
+                    x.worst_partner
+                )
+            })
+        })
+        .collect();
+    warn(format!(
+        "{} inputs are not in the bundle's fit, so its accuracy claim does not cover them; \
+         worst one-bounce errors: {}; --verbose lists every one",
+        output.outside_fit.len(),
+        worst.join(", ")
+    ));
 }

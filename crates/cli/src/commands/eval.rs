@@ -190,11 +190,15 @@ fn load_failed(e: sharp_spectra::load::LoadError, what: &str) -> anyhow::Error {
     anyhow::anyhow!("could not load the {what}: {errors} error(s) above")
 }
 
-/// Loads light specs (library illuminant names or files) on `grid`, printing warnings.
+/// Loads light specs (library illuminant names or files) on `grid`, printing warnings, and
+/// refuses a zero or non-finite light ([`sharp_spectra::check_light`]).
 pub(crate) fn load_lights(specs: &[String], grid: &Grid) -> Result<SpectrumSet> {
     let (set, diags) = sharp_spectra::load::resolve_lights(specs, grid, &Default::default())
         .map_err(|e| load_failed(e, "lights"))?;
     print_diagnostics(&diags);
+    for light in &set.spectra {
+        sharp_spectra::check_light(light).map_err(anyhow::Error::msg)?;
+    }
     Ok(set)
 }
 

@@ -12,9 +12,11 @@ use sharp_basis::Solver;
 use sharp_basis::auto_m::{AUTO_M_MAX, AUTO_M_MIN, DEFAULT_TARGET_DE};
 use sharp_basis::evaluate::{DEFAULT_TWO_BOUNCE_PAIRS, LabReference};
 use sharp_colour::Observer;
-use sharp_pipeline::provenance::hash_specs;
+use sharp_pipeline::provenance::{hash_file, hash_specs};
+use sharp_pipeline::scene::scene_request;
 use sharp_pipeline::{FitRequest, FitRun, FitStage, MChoice, run_fit};
 use sharp_spectra::{Grid, SpectrumKind};
+use sharp_trace::scene_file::{LoadOptions, load_scene};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -23,8 +25,17 @@ use std::process::ExitCode;
 #[command(after_help = "Examples:
   sharp fit --lights D65 --materials munsell1269 --m 8 --out d65.sharp
   sharp fit --lights D65,A,F2 --materials colorchecker24 --m auto --target-de 1.0 --out joint.sharp
+  sharp fit --scene config/scenes/cornell_box.toml --light a --m 6 --out box-a.sharp
   sharp fit --config config/fits/munsell-a.toml")]
 pub struct Args {
+    /// Fit exactly what a scene renders (its light, every reflectance of its materials and
+    /// textures, the spectra of its thin films) instead of --lights / --materials.
+    #[arg(long, conflicts_with_all = ["lights", "materials"])]
+    pub scene: Option<PathBuf>,
+    /// The scene's light choice with --scene (measured, d65, a, f2, mix, or a library
+    /// illuminant / file) [default: the scene's].
+    #[arg(long, requires = "scene")]
+    pub light: Option<String>,
     /// Lights: library illuminant names (D65, A, F2, LED-B1, ...) or spectrum files;
     /// comma-separated or repeated.
     #[arg(long, value_delimiter = ',', num_args = 1..)]
@@ -101,15 +112,16 @@ fn parse_solver(s: &str) -> Result<Solver> {
 
 /// The request the arguments describe, and the output path.
 fn request(args: &Args) -> Result<(FitRequest, PathBuf)> {
-    if args.lights.is_empty() {
+    if args.scene.is_none() && args.lights.is_empty() {
         bail!(
-            "no lights: give --lights D65,A,... (library names or files) or `lights` in --config"
+            "no lights: give --lights D65,A,... (library names or files), `lights` in --config, \
+             or --scene"
         );
     }
-    if args.materials.is_empty() {
+    if args.scene.is_none() && args.materials.is_empty() {
         bail!(
-            "no materials: give --materials munsell1269 (a library set or files) or `materials` \
-             in --config"
+            "no materials: give --materials munsell1269 (a library set or files), `materials` \
+             in --config, or --scene"
         );
     }
     let out = args
@@ -147,9 +159,22 @@ fn request(args: &Args) -> Result<(FitRequest, PathBuf)> {
             grid.len()
         );
     }
-    let lights = load_lights(&args.lights, &grid)?;
-    let materials = load_materials(&args.materials, &grid)?;
-    let mut req = FitRequest::new(lights, materials, m);
+    let mut req = match &args.scene {
+        Some(scene) => scene_fit_request(scene, args.light.clone(), &grid, &observer_name, m)?,
+        None => {
+            let lights = load_lights(&args.lights, &grid)?;
+            let materials = load_materials(&args.materials, &grid)?;
+            let mut req = FitRequest::new(lights, materials, m);
+            let mut inputs = hash_specs(&args.lights, &grid, SpectrumKind::Illuminant)?;
+            inputs.extend(hash_specs(
+                &args.materials,
+                &grid,
+                SpectrumKind::Reflectance,
+            )?);
+            req.inputs = Some(inputs);
+            req
+        }
+    };
     req.observer = observer;
     if let Some(s) = &args.solver {
         req.fit.solver = parse_solver(s)?;
