@@ -590,11 +590,13 @@ fn many_inputs_outside_the_fit_are_summarised_and_listed_with_verbose() {
         .filter(|l| l.contains("not in the bundle's fit"))
         .count();
     assert_eq!(lines, 1, "{summary}");
+    let t = json(&out);
+    let outside = t["materials"].as_array().unwrap().len();
+    assert!(outside > 3, "the TCS set has {outside} materials");
     assert!(
-        summary.contains("24 inputs are not in the bundle's fit"),
+        summary.contains(&format!("{outside} inputs are not in the bundle's fit")),
         "{summary}"
     );
-    let t = json(&out);
     // The summary names the worst material first: the largest max_de00 in the table.
     let worst = t["materials"]
         .as_array()

@@ -29,11 +29,11 @@ pub enum RgbEncodingArg {
 }
 
 /// Arguments of `sharp convert`.
+#[derive(clap::Args)]
 #[command(after_help = "Examples:
   sharp convert scene.sharp --materials scene_materials.csv --lights D65 --out coeffs.json
   sharp convert scene.sharp --materials colorchecker24 --format bin --out chips.bin --verbose
   sharp convert scene.sharp --rgb-texture albedo.png --rgb-encoding srgb --out textures.json")]
-#[derive(clap::Args)]
 pub struct Args {
     /// The `.sharp` bundle.
     pub bundle: PathBuf,

@@ -210,6 +210,30 @@ fn request(args: &Args) -> Result<(FitRequest, PathBuf)> {
     Ok((req, out))
 }
 
+/// The request of `--scene`: the scene's light and everything it renders, with the scene
+/// file's hash among the inputs.
+fn scene_fit_request(
+    scene: &Path,
+    light: Option<String>,
+    grid: &Grid,
+    observer: &str,
+    m: MChoice,
+) -> Result<FitRequest> {
+    let opts = LoadOptions {
+        grid: *grid,
+        light,
+        observer: observer.to_string(),
+    };
+    let loaded = load_scene(scene, &opts)?;
+    for w in &loaded.warnings {
+        crate::output::warn(w);
+    }
+    let mut req = scene_request(&loaded, m);
+    let file = hash_file(&scene.to_string_lossy())?;
+    req.inputs.get_or_insert_with(Vec::new).insert(0, file);
+    Ok(req)
+}
+
 /// The spinner message of a pipeline stage.
 fn stage_message(stage: &FitStage) -> String {
     match stage {
