@@ -257,6 +257,9 @@ impl<'a> Parser<'a> {
     fn object(&mut self, depth: usize) -> PResult<Value> {
         self.bump();
         let mut members = Vec::new();
+        // Where each key was first seen: a repeated key is an error, not "the last one wins"
+        // (which would silently drop a spectrum or its values).
+        let mut seen: std::collections::HashMap<String, Pos> = std::collections::HashMap::new();
         self.ws();
         if self.peek() == Some('}') {
             self.bump();
@@ -269,6 +272,17 @@ impl<'a> Parser<'a> {
                 return Err(self.err(format!("expected a quoted key, found {}", self.found())));
             }
             let key = self.string()?;
+            if let Some(first) = seen.get(&key) {
+                let shown: String = key.chars().take(40).collect();
+                return Err(Diagnostic::error(format!(
+                    "duplicate key \"{}\" in one object (first at line {}, column {}); JSON keys must be unique",
+                    shown.escape_debug(),
+                    first.line,
+                    first.col
+                ))
+                .at(key_at.line, key_at.col));
+            }
+            seen.insert(key.clone(), key_at);
             self.ws();
             if self.peek() != Some(':') {
                 return Err(self.err(format!(
