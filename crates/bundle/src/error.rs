@@ -86,6 +86,10 @@ pub enum BundleError {
         /// print it twice).
         error: std::io::Error,
     },
+    /// Reading or writing a file was refused or failed in `sharp-io`: not a regular file,
+    /// larger than its limit, an output that is an input, ... The message names the file.
+    #[error("{0}")]
+    File(#[from] sharp_io::Error),
     /// The inputs of [`crate::Bundle::from_fit`] (or [`crate::Bundle::new`]) do not make a
     /// valid bundle.
     #[error("cannot build bundle: {0}")]

@@ -1,8 +1,10 @@
-//! Bytes and files: encoding, decoding, and atomic writes.
+//! Bytes and files: encoding, decoding, bounded reads and atomic writes (through `sharp-io`,
+//! the workspace's one writer).
 
 use crate::bundle::Bundle;
 use crate::error::BundleError;
-use std::io::Write;
+use crate::layout::MAGIC;
+use sharp_io::{BoundedReader, InputKind};
 use std::path::Path;
 
 impl Bundle {
@@ -19,62 +21,40 @@ impl Bundle {
     /// Parses and validates a bundle; errors name `file`.
     pub fn from_bytes_named(bytes: &[u8], file: &str) -> Result<Bundle, BundleError> {
         crate::decode::decode(bytes).map_err(|error| BundleError::Decode {
-            file: file.to_string(),
+            file: sharp_io::escape_for_terminal(file).into_owned(),
             error,
         })
     }
 
     /// Reads and validates the bundle at `path`.
+    ///
+    /// The file must be a regular file of at most the bundle limit of `sharp-io`
+    /// ([`InputKind::Bundle`], 1 GiB unless `SHARP_MAX_INPUT_BYTES` says otherwise); its
+    /// first 8 bytes are checked against the magic before the rest is read, so a large file
+    /// of another kind is refused after reading 8 bytes.
     pub fn read(path: &Path) -> Result<Bundle, BundleError> {
-        let bytes = std::fs::read(path).map_err(|error| BundleError::Io {
-            path: path.to_path_buf(),
-            error,
-        })?;
-        Bundle::from_bytes_named(&bytes, &path.display().to_string())
+        let name = path.display().to_string();
+        let mut r = BoundedReader::open(path, InputKind::Bundle)?;
+        let head = r.prefix(MAGIC.len())?;
+        if head != MAGIC {
+            // The decoder names the problem (not a bundle, or truncated inside the magic).
+            return Bundle::from_bytes_named(&head.to_vec(), &name);
+        }
+        let bytes = r.finish()?;
+        Bundle::from_bytes_named(&bytes, &name)
     }
 
-    /// Writes the bundle to `path` atomically: a temporary file in the same directory is
-    /// written, flushed to disk and renamed over `path`, so a reader sees the old file (or
-    /// none) or the complete new one, even if the process is killed.
+    /// Writes the bundle to `path` with [`sharp_io::write_atomic`]: an exclusive temporary
+    /// in the same directory, written, flushed to disk and renamed over `path`, so a reader
+    /// sees the old file (or none) or the complete new one, even if the process is killed.
+    /// Refuses a `path` that is not a regular file (directory, FIFO, device).
     pub fn write_atomic(&self, path: &Path) -> Result<(), BundleError> {
         write_atomic(path, &self.to_bytes())
     }
 }
 
-/// Atomic write of `bytes` to `path` (temporary file, fsync, rename, fsync of the directory).
+/// Atomic write of `bytes` to `path`: [`sharp_io::write_atomic`] with the error as a
+/// [`BundleError`]. Kept so that existing callers compile; new code calls `sharp_io`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BundleError> {
-    let io = |p: &Path| {
-        let p = p.to_path_buf();
-        move |error| BundleError::Io { path: p, error }
-    };
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let name = path.file_name().ok_or_else(|| BundleError::Io {
-        path: path.to_path_buf(),
-        error: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"),
-    })?;
-    let tmp = dir.join(format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
-        f.write_all(bytes).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
-        drop(f);
-        std::fs::rename(&tmp, path).map_err(io(path))?;
-        // Make the rename itself durable; not every filesystem supports syncing a directory,
-        // and the file is already complete, so a failure here is not an error.
-        if let Ok(d) = std::fs::File::open(dir) {
-            let _ = d.sync_all();
-        }
-        Ok(())
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    Ok(sharp_io::write_atomic(path, bytes)?)
 }

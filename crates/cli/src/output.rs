@@ -1,40 +1,50 @@
-//! Writing outputs so that a reader never sees half a file: write a temporary file beside the
-//! target, flush it to disk, then rename it over the target.
+//! Writing outputs and printing file-provided text: thin wrappers over `sharp-io`, the one
+//! atomic writer of the workspace.
+//!
+//! Every command that writes calls, in this order:
+//!
+//! 1. [`check_outputs`] with all its outputs and all its input paths, before any work, so an
+//!    output that is an input (same path, hard link, symlink, containing directory) is refused
+//!    with the input untouched;
+//! 2. for long jobs, [`check_writable`] on each output, so the job fails before it computes;
+//! 3. [`write_atomic`] (bytes) or [`write_atomic_with`] (streaming callback) for each output.
 
-use anyhow::{Context, Result};
-use std::io::Write;
+use anyhow::Result;
 use std::path::Path;
 
-/// Writes `bytes` to `path` atomically: either the previous file (or none) or the complete new
-/// one is visible, even if the process is killed at any moment.
+pub use sharp_io::escape_for_terminal;
+
+/// Writes `bytes` to `path` atomically with [`sharp_io::write_atomic`]: an exclusive,
+/// unpredictably named temporary beside the target, fsync, rename, fsync of the directory;
+/// anything but a regular file (or a symlink to one, replaced as a link) is refused.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let file_name = path
-        .file_name()
-        .with_context(|| format!("{}: not a file path", path.display()))?
-        .to_string_lossy();
-    let tmp = dir.join(format!(".{file_name}.tmp-{}", std::process::id()));
-    let result = (|| -> Result<()> {
-        let mut f = std::fs::File::create(&tmp)
-            .with_context(|| format!("{}: cannot create temporary file", tmp.display()))?;
-        f.write_all(bytes)
-            .with_context(|| format!("{}: write failed", tmp.display()))?;
-        f.sync_all()
-            .with_context(|| format!("{}: sync failed", tmp.display()))?;
-        std::fs::rename(&tmp, path)
-            .with_context(|| format!("{}: cannot move output into place", path.display()))?;
-        Ok(())
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    Ok(sharp_io::write_atomic(path, bytes)?)
 }
 
-/// Prints a warning to standard error in the one format every command uses.
+/// Streams an output into `path` atomically ([`sharp_io::write_atomic_with`]): the callback
+/// writes into a buffered, seekable writer on the temporary file.
+pub fn write_atomic_with<F>(path: &Path, write: F) -> Result<()>
+where
+    F: FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+{
+    Ok(sharp_io::write_atomic_with(path, write)?)
+}
+
+/// Refuses outputs that are inputs ([`sharp_io::check_outputs`]). Inputs that are not files
+/// (library names) are compared by path only, which never refuses a real output.
+pub fn check_outputs<O: AsRef<Path>, I: AsRef<Path>>(outputs: &[O], inputs: &[I]) -> Result<()> {
+    Ok(sharp_io::check_outputs(outputs, inputs)?)
+}
+
+/// Checks that `path` could be written ([`sharp_io::check_writable`]).
+pub fn check_writable(path: &Path) -> Result<()> {
+    Ok(sharp_io::check_writable(path)?)
+}
+
+/// Prints a warning to standard error in the one format every command uses; control
+/// characters in the message are escaped (messages quote names from files).
 pub fn warn(message: impl std::fmt::Display) {
-    eprintln!("warning: {message}");
+    let text = message.to_string();
+    let lines: Vec<_> = text.split('\n').map(escape_for_terminal).collect();
+    eprintln!("warning: {}", lines.join("\n"));
 }

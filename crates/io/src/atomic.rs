@@ -149,8 +149,7 @@ pub fn remove_stale_temporaries(path: &Path) -> usize {
         let Ok(meta) = std::fs::symlink_metadata(&p) else {
             continue;
         };
-        if (meta.is_file() || meta.file_type().is_symlink()) && std::fs::remove_file(&p).is_ok()
-        {
+        if (meta.is_file() || meta.file_type().is_symlink()) && std::fs::remove_file(&p).is_ok() {
             removed += 1;
         }
     }
@@ -361,9 +360,10 @@ mod tests {
         // PID 0 is never a process visible in /proc; our own PID is alive.
         let dead = dir.path().join(".b.sharp.sharp-tmp-0-0123456789abcdef");
         let legacy = dir.path().join(".b.sharp.tmp-0");
-        let alive = dir
-            .path()
-            .join(format!(".b.sharp.sharp-tmp-{}-0123456789abcdef", std::process::id()));
+        let alive = dir.path().join(format!(
+            ".b.sharp.sharp-tmp-{}-0123456789abcdef",
+            std::process::id()
+        ));
         let other = dir.path().join(".c.sharp.sharp-tmp-0-0123456789abcdef");
         for f in [&dead, &legacy, &alive, &other] {
             std::fs::write(f, b"x").unwrap();

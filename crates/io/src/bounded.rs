@@ -348,11 +348,8 @@ mod tests {
     #[test]
     fn a_growing_file_is_cut_at_the_limit() {
         // /proc files report size 0 but have content: the read itself is bounded too.
-        let r = BoundedReader::open_with_limit(
-            Path::new("/proc/self/status"),
-            InputKind::Config,
-            10,
-        );
+        let r =
+            BoundedReader::open_with_limit(Path::new("/proc/self/status"), InputKind::Config, 10);
         if let Ok(r) = r {
             assert_eq!(r.finish().err().unwrap().kind(), ErrorKind::TooLarge);
         }

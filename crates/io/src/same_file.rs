@@ -109,8 +109,7 @@ impl Resolved {
 
     /// How `self` and `other` are the same file, if they are.
     fn same_as(&self, other: &Resolved) -> Option<&'static str> {
-        if self.path == other.path || (self.absolute.is_some() && self.absolute == other.absolute)
-        {
+        if self.path == other.path || (self.absolute.is_some() && self.absolute == other.absolute) {
             return Some("");
         }
         if self.canonical.is_some() && self.canonical == other.canonical {

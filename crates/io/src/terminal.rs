@@ -43,7 +43,10 @@ mod tests {
 
     #[test]
     fn controls_are_escaped_and_printable_text_is_kept() {
-        assert_eq!(escape_for_terminal("\x07\r\n\t\x7f"), "\\x07\\x0d\\x0a\\x09\\x7f");
+        assert_eq!(
+            escape_for_terminal("\x07\r\n\t\x7f"),
+            "\\x07\\x0d\\x0a\\x09\\x7f"
+        );
         assert_eq!(escape_for_terminal("\u{9b}31m"), "\\u{9b}31m");
         assert!(matches!(escape_for_terminal("plain"), Cow::Borrowed(_)));
         let escaped = escape_for_terminal("\x1b]0;title\x07");

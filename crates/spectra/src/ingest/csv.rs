@@ -85,149 +85,189 @@ pub fn sniff_delimiter(text: &str) -> Delimiter {
 }
 
 /// Splits text into records, tracking the line and column of every field.
+#[cfg(test)]
 pub(crate) fn split_records(
     text: &str,
     delim: Delimiter,
     diags: &mut Vec<Diagnostic>,
 ) -> Vec<Record> {
-    let d = delim.char();
-    let mut records = Vec::new();
-    let mut fields: Vec<Field> = Vec::new();
-    let mut field = Field {
-        text: String::new(),
-        quoted: false,
-        at: Pos::new(1, 1),
-    };
-    let mut field_started = false; // saw a non-blank character or a quote in this field
-    let (mut line, mut col) = (1usize, 0usize);
-    let mut record_line = 1usize;
-    let (mut in_quotes, mut after_quote, mut reported_after_quote) = (false, false, false);
-    let mut chars = text.chars().peekable();
+    let mut records = Records::new(text, delim);
+    let out: Vec<Record> = records.by_ref().collect();
+    diags.append(&mut records.diags);
+    out
+}
 
-    // Columns in diagnostics count fields (as a spreadsheet counts columns), not characters.
-    let finish_field = |fields: &mut Vec<Field>, field: &mut Field, next_at: Pos| {
-        let mut f = std::mem::replace(
-            field,
-            Field {
-                text: String::new(),
-                quoted: false,
-                at: next_at,
-            },
-        );
-        f.at.col = fields.len() + 1;
-        if !f.quoted {
-            f.text = f.text.trim().to_string();
-        }
-        fields.push(f);
-    };
+/// The records of a text, one at a time: a parser keeps only the record it is looking at, so
+/// reading a file takes memory for the text and the numbers kept, not for every field of every
+/// line (which cost about 30 bytes per input byte). Comment lines, blank lines and trailing
+/// empty fields are dropped. Problems of the quoting are collected in `diags`.
+pub(crate) struct Records<'a> {
+    chars: std::iter::Peekable<std::str::Chars<'a>>,
+    delim: Option<char>,
+    line: usize,
+    col: usize,
+    done: bool,
+    /// Quoting problems found so far, in file order.
+    pub diags: Vec<Diagnostic>,
+}
 
-    while let Some(c) = chars.next() {
-        col += 1;
-        if in_quotes {
-            match c {
-                '"' if chars.peek() == Some(&'"') => {
-                    chars.next();
-                    col += 1;
-                    field.text.push('"');
-                }
-                '"' => {
-                    in_quotes = false;
-                    after_quote = true;
-                }
-                '\r' => {}
-                '\n' => {
-                    field.text.push('\n');
-                    line += 1;
-                    col = 0;
-                }
-                _ => field.text.push(c),
-            }
-            continue;
+impl<'a> Records<'a> {
+    pub(crate) fn new(text: &'a str, delim: Delimiter) -> Self {
+        Records {
+            chars: text.chars().peekable(),
+            delim: delim.char(),
+            line: 1,
+            col: 0,
+            done: false,
+            diags: Vec::new(),
         }
-        let is_sep = match d {
-            Some(dc) => c == dc,
-            None => c == ' ' || c == '\t',
+    }
+
+    /// The next record as split, before comment and trailing-field filtering.
+    fn next_raw(&mut self) -> Option<Record> {
+        if self.done {
+            return None;
+        }
+        let d = self.delim;
+        let mut fields: Vec<Field> = Vec::new();
+        let mut field = Field {
+            text: String::new(),
+            quoted: false,
+            at: Pos::new(self.line, 1),
         };
-        if c == '\r' {
-            continue;
-        }
-        if c == '\n' {
-            if field_started || !fields.is_empty() {
-                finish_field(&mut fields, &mut field, Pos::new(line + 1, 1));
-                records.push(Record {
-                    fields: std::mem::take(&mut fields),
+        let mut field_started = false; // saw a non-blank character or a quote in this field
+        let record_line = self.line;
+        let (mut in_quotes, mut after_quote, mut reported_after_quote) = (false, false, false);
+
+        // Columns in diagnostics count fields (as a spreadsheet counts columns), not characters.
+        let finish_field = |fields: &mut Vec<Field>, field: &mut Field, next_at: Pos| {
+            let mut f = std::mem::replace(
+                field,
+                Field {
+                    text: String::new(),
+                    quoted: false,
+                    at: next_at,
+                },
+            );
+            f.at.col = fields.len() + 1;
+            if !f.quoted {
+                f.text = f.text.trim().to_string();
+            }
+            fields.push(f);
+        };
+
+        while let Some(c) = self.chars.next() {
+            self.col += 1;
+            let (line, col) = (self.line, self.col);
+            if in_quotes {
+                match c {
+                    '"' if self.chars.peek() == Some(&'"') => {
+                        self.chars.next();
+                        self.col += 1;
+                        field.text.push('"');
+                    }
+                    '"' => {
+                        in_quotes = false;
+                        after_quote = true;
+                    }
+                    '\r' => {}
+                    '\n' => {
+                        field.text.push('\n');
+                        self.line += 1;
+                        self.col = 0;
+                    }
+                    _ => field.text.push(c),
+                }
+                continue;
+            }
+            let is_sep = match d {
+                Some(dc) => c == dc,
+                None => c == ' ' || c == '\t',
+            };
+            if c == '\r' {
+                continue;
+            }
+            if c == '\n' {
+                self.line += 1;
+                self.col = 0;
+                if field_started || !fields.is_empty() {
+                    finish_field(&mut fields, &mut field, Pos::new(line + 1, 1));
+                    return Some(Record {
+                        fields,
+                        line: record_line,
+                    });
+                }
+                return Some(Record {
+                    fields: Vec::new(),
                     line: record_line,
                 });
             }
-            line += 1;
-            col = 0;
-            record_line = line;
-            field = Field {
-                text: String::new(),
-                quoted: false,
-                at: Pos::new(line, 1),
-            };
-            field_started = false;
-            after_quote = false;
-            reported_after_quote = false;
-            continue;
-        }
-        if is_sep {
-            if d.is_none() && !field_started {
-                // Runs of spaces are one separator; leading spaces separate nothing.
-                field.at = Pos::new(line, col + 1);
+            if is_sep {
+                if d.is_none() && !field_started {
+                    // Runs of spaces are one separator; leading spaces separate nothing.
+                    field.at = Pos::new(line, col + 1);
+                    continue;
+                }
+                finish_field(&mut fields, &mut field, Pos::new(line, col + 1));
+                field_started = false;
+                after_quote = false;
+                reported_after_quote = false;
                 continue;
             }
-            finish_field(&mut fields, &mut field, Pos::new(line, col + 1));
-            field_started = false;
-            after_quote = false;
-            reported_after_quote = false;
-            continue;
-        }
-        if c == '"' && !field_started {
-            in_quotes = true;
-            field.quoted = true;
-            field.at = Pos::new(line, col);
-            field_started = true;
-            continue;
-        }
-        if after_quote {
-            if !c.is_whitespace() && !reported_after_quote {
-                diags.push(
-                    Diagnostic::error(format!(
-                        "unexpected '{c}' after the closing quote of a field"
-                    ))
-                    .at(line, fields.len() + 1),
-                );
-                reported_after_quote = true;
+            if c == '"' && !field_started {
+                in_quotes = true;
+                field.quoted = true;
+                field.at = Pos::new(line, col);
+                field_started = true;
+                continue;
             }
-            continue;
+            if after_quote {
+                if !c.is_whitespace() && !reported_after_quote {
+                    self.diags.push(
+                        Diagnostic::error(format!(
+                            "unexpected '{c}' after the closing quote of a field"
+                        ))
+                        .at(line, fields.len() + 1),
+                    );
+                    reported_after_quote = true;
+                }
+                continue;
+            }
+            if !field_started && !c.is_whitespace() {
+                field.at = Pos::new(line, col);
+                field_started = true;
+            }
+            field.text.push(c);
         }
-        if !field_started && !c.is_whitespace() {
-            field.at = Pos::new(line, col);
-            field_started = true;
+        self.done = true;
+        if in_quotes {
+            self.diags.push(
+                Diagnostic::error("unterminated quoted field: the closing '\"' is missing")
+                    .at(field.at.line, fields.len() + 1),
+            );
         }
-        field.text.push(c);
+        if field_started || !fields.is_empty() {
+            finish_field(&mut fields, &mut field, Pos::new(self.line, self.col + 1));
+            return Some(Record {
+                fields,
+                line: record_line,
+            });
+        }
+        None
     }
-    if in_quotes {
-        diags.push(
-            Diagnostic::error("unterminated quoted field: the closing '\"' is missing")
-                .at(field.at.line, fields.len() + 1),
-        );
-    }
-    if field_started || !fields.is_empty() {
-        finish_field(&mut fields, &mut field, Pos::new(line, col + 1));
-        records.push(Record {
-            fields,
-            line: record_line,
-        });
-    }
-    records
-        .into_iter()
-        .filter_map(|mut r| {
-            let first = r.fields.first()?;
+}
+
+impl Iterator for Records<'_> {
+    type Item = Record;
+
+    fn next(&mut self) -> Option<Record> {
+        loop {
+            let mut r = self.next_raw()?;
+            let Some(first) = r.fields.first() else {
+                continue;
+            };
             if !first.quoted && first.text.starts_with('#') {
-                return None;
+                continue;
             }
             while r
                 .fields
@@ -236,36 +276,60 @@ pub(crate) fn split_records(
             {
                 r.fields.pop();
             }
-            if r.fields.is_empty() { None } else { Some(r) }
-        })
-        .collect()
+            if !r.fields.is_empty() {
+                return Some(r);
+            }
+        }
+    }
 }
 
 /// Parses wide or long CSV text into raw spectra.
 pub(crate) fn parse(text: &str, path: &Path, diags: &mut Vec<Diagnostic>) -> Vec<RawSpectrum> {
     let delim = sniff_delimiter(text);
     let decimal_comma = delim != Delimiter::Comma;
-    let records = split_records(text, delim, diags);
-    let Some(header) = records.first() else {
+    let start = diags.len();
+    let mut records = Records::new(text, delim);
+    let out = parse_records(&mut records, path, decimal_comma, diags);
+    // Quoting problems first, as when the whole text was split before parsing.
+    let split: Vec<Diagnostic> = std::mem::take(&mut records.diags);
+    diags.splice(start..start, split);
+    out
+}
+
+fn parse_records(
+    records: &mut Records,
+    path: &Path,
+    decimal_comma: bool,
+    diags: &mut Vec<Diagnostic>,
+) -> Vec<RawSpectrum> {
+    let Some(header) = records.next() else {
         return Vec::new();
     };
     let num = |f: &Field| parse_number(&f.text, decimal_comma).is_ok();
     if header.fields.iter().all(num) {
-        return parse_wide(&records, None, path, decimal_comma, diags);
+        return parse_wide(
+            std::iter::once(header).chain(records),
+            None,
+            path,
+            decimal_comma,
+            diags,
+        );
     }
+    let second = records.next();
     // Long if the first data row starts with a name and most header cells are wavelengths
     // (most, not all, so that one mistyped header such as `44O` is reported as such).
     let wavelength_headers = header.fields[1..]
         .iter()
         .filter(|f| parse_wavelength_label(&f.text).is_some())
         .count();
-    let long = records.get(1).is_some_and(|r| !num(&r.fields[0]))
+    let long = second.as_ref().is_some_and(|r| !num(&r.fields[0]))
         && wavelength_headers >= 2
         && 2 * wavelength_headers > header.fields.len() - 1;
+    let rows = second.into_iter().chain(records);
     if long {
-        parse_long(&records, decimal_comma, diags)
+        parse_long(&header, rows, decimal_comma, diags)
     } else {
-        parse_wide(&records[1..], Some(header), path, decimal_comma, diags)
+        parse_wide(rows, Some(&header), path, decimal_comma, diags)
     }
 }
 
@@ -285,12 +349,13 @@ fn ragged(r: &Record, expected: usize) -> Diagnostic {
 
 /// Wide: `rows` are data rows; `header` is `None` for a file without a header line.
 fn parse_wide(
-    rows: &[Record],
+    rows: impl Iterator<Item = Record>,
     header: Option<&Record>,
     path: &Path,
     decimal_comma: bool,
     diags: &mut Vec<Diagnostic>,
 ) -> Vec<RawSpectrum> {
+    let mut rows = rows.peekable();
     let mut spectra: Vec<RawSpectrum> = match header {
         Some(h) => h.fields[1..]
             .iter()
@@ -301,7 +366,9 @@ fn parse_wide(
             })
             .collect(),
         None => {
-            let first = &rows[0];
+            let Some(first) = rows.peek() else {
+                return Vec::new();
+            };
             let stem = path
                 .file_stem()
                 .map(|s| s.to_string_lossy().to_string())
@@ -340,7 +407,7 @@ fn parse_wide(
     }
     for r in rows {
         if r.fields.len() != width {
-            diags.push(ragged(r, width));
+            diags.push(ragged(&r, width));
             continue;
         }
         let wl = &r.fields[0];
@@ -378,11 +445,11 @@ fn parse_wide(
 
 /// Long: the header holds wavelengths, every following row is `name, value, value, ...`.
 fn parse_long(
-    records: &[Record],
+    header: &Record,
+    rows: impl Iterator<Item = Record>,
     decimal_comma: bool,
     diags: &mut Vec<Diagnostic>,
 ) -> Vec<RawSpectrum> {
-    let header = &records[0];
     let mut wavelengths: Vec<Option<(f64, Pos)>> = Vec::new();
     for f in &header.fields[1..] {
         let nm = parse_wavelength_label(&f.text);
@@ -399,9 +466,9 @@ fn parse_long(
     }
     let width = header.fields.len();
     let mut out = Vec::new();
-    for r in &records[1..] {
+    for r in rows {
         if r.fields.len() != width {
-            diags.push(ragged(r, width));
+            diags.push(ragged(&r, width));
             continue;
         }
         let name = &r.fields[0];

@@ -139,10 +139,35 @@ impl IngestError {
 /// println!("{} spectra", got.spectra.len());
 /// ```
 pub fn read_path(path: &Path, opts: &IngestOptions) -> Result<Ingested, IngestError> {
-    match std::fs::read(path) {
+    read_path_with_limit(path, opts, sharp_io::InputKind::Spectra.limit())
+}
+
+/// [`read_path`] with an explicit size limit in bytes instead of the spectra-file limit of
+/// `sharp-io` (256 MiB, or `SHARP_MAX_INPUT_BYTES`). The file must be a regular file: a
+/// device such as `/dev/zero`, a FIFO or a directory is refused before anything is read.
+pub fn read_path_with_limit(
+    path: &Path,
+    opts: &IngestOptions,
+    limit: u64,
+) -> Result<Ingested, IngestError> {
+    let bytes = sharp_io::BoundedReader::open_with_limit(path, sharp_io::InputKind::Spectra, limit)
+        .and_then(|r| r.finish());
+    match bytes {
+        // Plain UTF-8 (the usual case) becomes the text without a copy: reading a file then
+        // costs its size once, not twice.
+        Ok(bytes)
+            if !bytes.starts_with(&[0xEF, 0xBB, 0xBF])
+                && !bytes.starts_with(&[0xFF, 0xFE])
+                && !bytes.starts_with(&[0xFE, 0xFF]) =>
+        {
+            match String::from_utf8(bytes) {
+                Ok(text) => read_text(text, Vec::new(), path, opts),
+                Err(e) => read_bytes(e.as_bytes(), path, opts),
+            }
+        }
         Ok(bytes) => read_bytes(&bytes, path, opts),
         Err(e) => Err(IngestError {
-            diagnostics: vec![Diagnostic::error(format!("cannot read file: {e}")).in_file(path)],
+            diagnostics: vec![Diagnostic::error(e.message().to_string()).in_file(path)],
         }),
     }
 }
@@ -156,6 +181,17 @@ pub fn read_bytes(
 ) -> Result<Ingested, IngestError> {
     let mut diags = Vec::new();
     let text = decode(bytes, &mut diags);
+    read_text(text, diags, path, opts)
+}
+
+/// The format-independent part of reading: `text` is the decoded file, `diags` the problems
+/// of its decoding.
+fn read_text(
+    text: String,
+    mut diags: Vec<Diagnostic>,
+    path: &Path,
+    opts: &IngestOptions,
+) -> Result<Ingested, IngestError> {
     let format = opts.format.unwrap_or_else(|| sniff_format(path, &text));
     let mut declared_norm = None;
     let parsed = if diags.iter().any(|d| d.is_error()) {
@@ -178,6 +214,8 @@ pub fn read_bytes(
         }
         parsed
     };
+    // The text is not needed any more: free it before the validated copies are made.
+    drop(text);
     let spectra = validate(parsed, opts, declared_norm, &mut diags);
     let mut diags: Vec<Diagnostic> = dedup(diags).into_iter().map(|d| d.in_file(path)).collect();
     if opts.strict {
