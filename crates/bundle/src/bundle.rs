@@ -385,6 +385,7 @@ pub(crate) fn validate(p: &BundleParts) -> Result<(), DecodeError> {
         ));
     }
     check_finite("INFO", "white XYZ", &p.white.white_xyz)?;
+    crate::decode::check_semantics(p)?;
     check_finite("INFO", "XYZ scale", [&p.white.xyz_scale])?;
     if p.white.xyz_scale <= 0.0 {
         return Err(inconsistent("INFO", "XYZ scale must be positive"));

@@ -95,6 +95,11 @@ impl<'a> Reader<'a> {
 
     fn str(&mut self, what: &str) -> Result<String, DecodeError> {
         let len = self.count(&format!("length of {what}"))?;
+        if len > MAX_NAME_BYTES {
+            return Err(self.err(format!(
+                "{what} is {len} bytes long (at most {MAX_NAME_BYTES})"
+            )));
+        }
         let bytes = self.take(len, what)?;
         String::from_utf8(bytes.to_vec())
             .map_err(|_| self.err(format!("{what} is not valid UTF-8")))
@@ -157,6 +162,9 @@ fn read_table(
     let count = r.count("entry count")?;
     let mm = r.count("m")?;
     expect_eq(&r, "m", mm, m)?;
+    if count > MAX_TABLE_ENTRIES {
+        return Err(r.err(format!("{count} entries (at most {MAX_TABLE_ENTRIES})")));
+    }
     r.ensure(count, 4 + 8 * m, "entries")?;
     let mut out = Vec::with_capacity(count);
     for i in 0..count {
@@ -309,6 +317,11 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
     let (start, end, step) = (r.f64("start_nm")?, r.f64("end_nm")?, r.f64("step_nm")?);
     let n = r.count("sample count")?;
     r.finish(newer)?;
+    if n > MAX_SAMPLES {
+        return Err(r.err(format!(
+            "sample count n = {n} is above the limit of {MAX_SAMPLES} samples"
+        )));
+    }
     let grid = Grid::new(start, end, step).map_err(|e| r.err(e.to_string()))?;
     expect_eq(&r, "sample count", n, grid.len())?;
 
@@ -324,8 +337,10 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
     let nn = r.count("n")?;
     expect_eq(&r, "sample count", nn, n)?;
     let m = r.count("m")?;
-    if m == 0 || m > n {
-        return Err(r.err(format!("m = {m} must be between 1 and n = {n}")));
+    if m == 0 || m > n || m > MAX_M {
+        return Err(r.err(format!(
+            "m = {m} must be between 1 and n = {n} and at most {MAX_M}"
+        )));
     }
     let q = r.matrix(n, m, "Q")?;
     let t = r.matrix(m, m, "T")?;
@@ -343,6 +358,9 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
     // DISP
     let mut r = Reader::new(&TAG_DISP, sec(TAG_DISP));
     let count = r.count("matrix count")?;
+    if count > 64 {
+        return Err(r.err(format!("{count} display matrices (at most 64)")));
+    }
     let mm = r.count("m")?;
     expect_eq(&r, "m", mm, m)?;
     r.ensure(count, 4 + 24 * m, "matrices")?;
@@ -380,6 +398,9 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
     if let Some(data) = found.get(&TAG_PAIR) {
         let mut r = Reader::new(&TAG_PAIR, data);
         let count = r.count("pair count")?;
+        if count > MAX_PAIRS {
+            return Err(r.err(format!("{count} pairs (at most {MAX_PAIRS})")));
+        }
         r.ensure(count, 8, "pairs")?;
         two_bounce_pairs.reserve(count);
         for _ in 0..count {
@@ -425,4 +446,172 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Bundle, DecodeError> {
         parts,
         checksum: stored,
     })
+}
+
+/// The checks of the values a writer can produce, beyond sizes and finiteness (which
+/// `validate` checks): limits on n, m, table sizes and name lengths, known observer and
+/// adaptation names, a white reference that is `d65`, `none` or `first-light:<first light>`,
+/// a finite positive white XYZ normalised to Y = 1, k = 1 / sum(y_bar) of the stored CMFs,
+/// non-negative report figures, and a tool version of printable ASCII. `validate` runs them
+/// for both [`crate::Bundle::new`] (so the writer cannot exceed them) and the reader.
+pub(crate) fn check_semantics(p: &BundleParts) -> Result<(), DecodeError> {
+    let info = |problem: String| inconsistent("INFO", problem);
+    let shown = |s: &str| {
+        sharp_io::escape_for_terminal(&s.chars().take(60).collect::<String>()).into_owned()
+    };
+    let tv = &p.tool_version;
+    if tv.is_empty()
+        || tv.len() > MAX_TOOL_VERSION_BYTES
+        || !tv.bytes().all(|b| (0x20..=0x7e).contains(&b))
+    {
+        return Err(info(format!(
+            "tool version \"{}\" must be 1 to {MAX_TOOL_VERSION_BYTES} printable ASCII characters",
+            shown(tv)
+        )));
+    }
+    if !OBSERVERS.contains(&p.observer.as_str()) {
+        return Err(info(format!(
+            "unknown observer \"{}\" (known: {})",
+            shown(&p.observer),
+            OBSERVERS.join(", ")
+        )));
+    }
+    let w = &p.white;
+    if !ADAPTATIONS.contains(&w.cat.as_str()) {
+        return Err(info(format!(
+            "unknown adaptation transform \"{}\" (known: {})",
+            shown(&w.cat),
+            ADAPTATIONS.join(", ")
+        )));
+    }
+    match w.reference.as_str() {
+        "d65" if w.cat != "none" => {}
+        "none" if w.cat == "none" => {}
+        r if r.starts_with("first-light:") && w.cat != "none" => {
+            let name = &r["first-light:".len()..];
+            if p.lights.first().map(|l| l.name.as_str()) != Some(name) {
+                return Err(info(format!(
+                    "white reference \"{}\" does not name the first light",
+                    shown(r)
+                )));
+            }
+        }
+        r => {
+            return Err(info(format!(
+                "white reference \"{}\" with adaptation \"{}\" (expected d65 or first-light:<name> with a transform, or none with none)",
+                shown(r),
+                shown(&w.cat)
+            )));
+        }
+    }
+    let [x, y, z] = w.white_xyz;
+    let ok = |v: f64| v.is_finite() && v > 0.0 && v <= MAX_WHITE_XZ;
+    if !(ok(x) && ok(z) && (y - 1.0).abs() <= 1e-9) {
+        return Err(info(format!(
+            "white XYZ ({x}, {y}, {z}) must be finite and positive with Y = 1 (X, Z at most {MAX_WHITE_XZ:e})"
+        )));
+    }
+    let n = p.basis.grid.len();
+    if n > MAX_SAMPLES {
+        return Err(inconsistent(
+            "GRID",
+            format!("sample count n = {n} is above the limit of {MAX_SAMPLES} samples"),
+        ));
+    }
+    let m = p.basis.q.ncols();
+    if m > MAX_M {
+        return Err(inconsistent(
+            "BASE",
+            format!("m = {m} is above the limit of {MAX_M}"),
+        ));
+    }
+    if p.cmfs.nrows() == n && p.cmfs.ncols() == 3 {
+        let y_sum: f64 = p.cmfs.column(1).iter().sum();
+        let k = w.xyz_scale;
+        if !(y_sum > 0.0 && (k * y_sum - 1.0).abs() <= 1e-9) {
+            return Err(info(format!(
+                "XYZ scale k = {k:e} is not 1 / sum(y_bar) = {:e} of the stored colour-matching functions",
+                1.0 / y_sum
+            )));
+        }
+    }
+    for (section, table) in [("LGHT", &p.lights), ("MATL", &p.materials)] {
+        if table.len() > MAX_TABLE_ENTRIES {
+            return Err(inconsistent(
+                section,
+                format!("{} entries (at most {MAX_TABLE_ENTRIES})", table.len()),
+            ));
+        }
+        if let Some(e) = table.iter().find(|e| e.name.len() > MAX_NAME_BYTES) {
+            return Err(inconsistent(
+                section,
+                format!(
+                    "name \"{}...\" is {} bytes long (at most {MAX_NAME_BYTES})",
+                    shown(&e.name),
+                    e.name.len()
+                ),
+            ));
+        }
+    }
+    if p.two_bounce_pairs.len() > MAX_PAIRS {
+        return Err(inconsistent(
+            "PAIR",
+            format!("{} pairs (at most {MAX_PAIRS})", p.two_bounce_pairs.len()),
+        ));
+    }
+    let r = &p.report;
+    let rept = |what: &str, v: f64| -> Result<(), DecodeError> {
+        if !v.is_finite() {
+            Err(DecodeError::NonFinite {
+                section: "REPT".into(),
+                what: what.to_string(),
+                value: v,
+            })
+        } else if v >= 0.0 {
+            Ok(())
+        } else {
+            Err(inconsistent(
+                "REPT",
+                format!("{what} = {v} must be finite and non-negative"),
+            ))
+        }
+    };
+    rept("cond_t", r.cond_t)?;
+    if r.cond_t < 1.0 - 1e-9 {
+        return Err(inconsistent(
+            "REPT",
+            format!(
+                "cond_t = {} is below 1 (a condition number is at least 1)",
+                r.cond_t
+            ),
+        ));
+    }
+    rept("two_bounce_weight", r.two_bounce_weight)?;
+    rept("cost", r.cost)?;
+    if let Some(t) = r.seconds {
+        rept("seconds", t)?;
+    }
+    for le in &r.per_light {
+        let mut all = vec![("sharp", &le.sharp)];
+        all.extend(le.baselines.iter().map(|(n, e)| (n.as_str(), e)));
+        for (repr, e) in all {
+            for (b, st) in [
+                ("one_bounce", Some(&e.one_bounce)),
+                ("two_bounce", e.two_bounce.as_ref()),
+            ] {
+                if let Some(st) = st {
+                    for (f, v) in [("median", st.median), ("p99", st.p99), ("max", st.max)] {
+                        rept(&format!("{}/{}/{b}/{f}", shown(&le.light), shown(repr)), v)?;
+                    }
+                }
+            }
+        }
+    }
+    if let Some(a) = &r.auto_m {
+        rept("auto_m/target_de", a.target_de)?;
+        for (mm, v) in &a.tried {
+            rept(&format!("auto_m/tried m={mm}"), *v)?;
+        }
+    }
+    Ok(())
 }

@@ -64,3 +64,23 @@ pub fn tag_str(tag: &Tag) -> String {
         })
         .collect()
 }
+
+/// Most grid samples a bundle may have (a reader checks n before any allocation; the writer
+/// refuses more). 300-1000 nm at 0.1 nm is 7001 samples.
+pub const MAX_SAMPLES: usize = 10_000;
+/// Most sharp coefficients (m) a bundle may have.
+pub const MAX_M: usize = 64;
+/// Most entries of the light or material table.
+pub const MAX_TABLE_ENTRIES: usize = 1_000_000;
+/// Most two-bounce pairs in `PAIR`.
+pub const MAX_PAIRS: usize = 10_000_000;
+/// Longest light, material or display-space name, in bytes.
+pub const MAX_NAME_BYTES: usize = 4096;
+/// Longest tool version, in bytes (printable ASCII only).
+pub const MAX_TOOL_VERSION_BYTES: usize = 256;
+/// Observer names a bundle may declare.
+pub const OBSERVERS: [&str; 2] = ["cie1931-2", "cie1964-10"];
+/// Adaptation transforms a bundle may declare.
+pub const ADAPTATIONS: [&str; 4] = ["bradford", "cat02", "von-kries", "none"];
+/// Largest X or Z of the reference white (normalised to Y = 1) a reader accepts.
+pub const MAX_WHITE_XZ: f64 = 1e6;

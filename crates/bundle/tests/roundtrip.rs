@@ -199,12 +199,15 @@ prop_compose! {
             materials: (0..nm).map(|_| (0..n).map(|_| it.next().unwrap()).collect()).collect(),
         });
         let display: [DMatrix<f64>; 4] = std::array::from_fn(|_| DMatrix::from_fn(3, m, |_, _| it.next().unwrap() * 3.0));
-        let cmfs = DMatrix::from_fn(n, 3, |_, _| it.next().unwrap().abs());
+        let cmfs = DMatrix::from_fn(n, 3, |_, _| it.next().unwrap().abs() + 0.01);
+        // What the writer produces: k = 1 / sum(y_bar), the white named after the first light.
+        let xyz_scale = 1.0 / cmfs.column(1).iter().sum::<f64>();
+        let reference = match ln.first() { Some(l) => format!("first-light:{l}"), None => "d65".into() };
         Some(BundleParts {
             tool_version: "sharp test".into(),
             observer: "cie1964-10".into(),
             cmfs,
-            white: WhiteAdaptation { reference: "first-light:x".into(), white_xyz: [0.95, 1.0, 1.08], cat: "cat02".into(), xyz_scale: 0.01 },
+            white: WhiteAdaptation { reference, white_xyz: [0.95, 1.0, 1.08], cat: "cat02".into(), xyz_scale },
             basis: SharpBasis { grid, q, t, basis, pinv },
             display,
             lights, materials, two_bounce_pairs: pairs, spectra,
@@ -267,17 +270,18 @@ proptest! {
     // read and written again would not be byte-identical (serde_json needs `float_roundtrip`).
     #[test]
     fn report_floats_round_trip_exactly(bits in prop::collection::vec(any::<u64>(), 8)) {
-        let vals: Vec<f64> = bits.iter().map(|&b| f64::from_bits(b)).filter(|v| v.is_finite()).collect();
+        // Report figures are non-negative (and cond_t >= 1): the reader refuses others.
+        let vals: Vec<f64> = bits.iter().map(|&b| f64::from_bits(b).abs()).filter(|v| v.is_finite() && *v >= 1.0).collect();
         prop_assume!(vals.len() >= 4);
         let mut p = example_bundle().parts().clone();
-        p.report.cond_t = vals[0].abs();
+        p.report.cond_t = vals[0];
         p.report.cost = vals[1];
         p.report.two_bounce_weight = vals[2];
         p.report.per_light[0].sharp.one_bounce.p99 = vals[3];
         let b = Bundle::new(p).unwrap();
         let bytes = b.to_bytes();
         let back = Bundle::from_bytes(&bytes).unwrap();
-        prop_assert_eq!(back.report().cond_t.to_bits(), vals[0].abs().to_bits());
+        prop_assert_eq!(back.report().cond_t.to_bits(), vals[0].to_bits());
         prop_assert_eq!(back.report().cost.to_bits(), vals[1].to_bits());
         prop_assert_eq!(back.to_bytes(), bytes);
     }
