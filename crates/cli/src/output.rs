@@ -44,7 +44,12 @@ pub fn check_writable(path: &Path) -> Result<()> {
 /// Prints a warning to standard error in the one format every command uses; control
 /// characters in the message are escaped (messages quote names from files).
 pub fn warn(message: impl std::fmt::Display) {
-    let text = message.to_string();
+    eprintln!("warning: {}", escape_lines(&message.to_string()));
+}
+
+/// `text` with every line passed through [`escape_for_terminal`] (newlines kept): for
+/// multi-line output that quotes strings from files (`sharp inspect`, error tables).
+pub fn escape_lines(text: &str) -> String {
     let lines: Vec<_> = text.split('\n').map(escape_for_terminal).collect();
-    eprintln!("warning: {}", lines.join("\n"));
+    lines.join("\n")
 }

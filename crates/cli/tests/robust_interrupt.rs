@@ -1,7 +1,7 @@
 //! Nothing half-done: `sharp fit` and `sharp convert` killed at any moment (SIGKILL, SIGINT)
 //! leave at the output path either the previous complete file or nothing, never a partial
 //! one. Outputs are written to a hidden temporary file beside the target and renamed over it;
-//! the only thing a kill can leave behind is that hidden `.<name>.tmp-<pid>` file, never
+//! the only thing a kill can leave behind is that hidden `.<name>.sharp-tmp-<pid>-<random>` file, never
 //! something at the output path.
 
 use std::os::unix::process::ExitStatusExt;
@@ -60,7 +60,7 @@ fn leftovers(dir: &Path, keep: &[&str], out_name: &str) -> usize {
             continue;
         }
         assert!(
-            name.starts_with(&format!(".{out_name}.tmp-")),
+            name.starts_with(&format!(".{out_name}.sharp-tmp-")),
             "unexpected file '{name}' beside the output after a kill"
         );
         n += 1;

@@ -57,9 +57,11 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 
 /// SHA-256 of a file.
 pub fn sha256_file(path: &Path) -> Result<String, crate::ConvertError> {
-    let bytes = std::fs::read(path).map_err(|source| crate::ConvertError::Io {
-        path: path.to_path_buf(),
-        source,
+    let bytes = sharp_io::read_bounded(path, sharp_io::InputKind::Texture).map_err(|e| {
+        crate::ConvertError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::other(e.message().to_string()),
+        }
     })?;
     Ok(sha256_hex(&bytes))
 }

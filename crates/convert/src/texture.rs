@@ -10,8 +10,8 @@
 use crate::ConvertError;
 use crate::rgb::RgbEncoding;
 use exr::prelude::{
-    AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, SmallVec,
-    WritableImage, read_first_flat_layer_from_file,
+    AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes,
+    ReadChannels as _, ReadLayers as _, SmallVec, WritableImage,
 };
 use sharp_bundle::Bundle;
 use sharp_spectra::TabulatedSpectrum;
@@ -79,8 +79,25 @@ pub fn wavelength_from_name(name: &str) -> Option<f64> {
     found
 }
 
+/// Most bytes a decoded texture may take (pixels x channels x sample size), checked before
+/// the pixel buffer is allocated: a 50-byte PNG can declare 100000 x 100000 pixels.
+pub const MAX_DECODED_TEXTURE_BYTES: usize = 4 << 30;
+
+/// The bytes of a texture file: a regular file within the texture limit of `sharp-io`.
+fn read_texture_bytes(path: &Path) -> Result<Vec<u8>, ConvertError> {
+    sharp_io::read_bounded(path, sharp_io::InputKind::Texture)
+        .map_err(|e| texture_err(path, e.message().to_string()))
+}
+
 fn read_exr(path: &Path) -> Result<Image<Layer<AnyChannels<FlatSamples>>>, ConvertError> {
-    read_first_flat_layer_from_file(path)
+    let bytes = read_texture_bytes(path)?;
+    exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
         .map_err(|e| texture_err(path, format!("cannot read OpenEXR: {e}")))
 }
 
@@ -293,16 +310,24 @@ fn is_png(path: &Path) -> bool {
 
 /// (width, height, channels, values 0..1 channel-interleaved) of an 8- or 16-bit PNG.
 fn read_png(path: &Path) -> Result<(usize, usize, usize, Vec<f64>), ConvertError> {
-    let file = std::fs::File::open(path).map_err(|source| ConvertError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    let bytes = read_texture_bytes(path)?;
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder
         .read_info()
         .map_err(|e| texture_err(path, format!("cannot read PNG: {e}")))?;
-    let mut buf = vec![0; reader.output_buffer_size()];
+    let size = reader.output_buffer_size();
+    if size > MAX_DECODED_TEXTURE_BYTES {
+        let info = reader.info();
+        return Err(texture_err(
+            path,
+            format!(
+                "PNG of {}x{} pixels decodes to {size} bytes, more than the {MAX_DECODED_TEXTURE_BYTES}-byte limit",
+                info.width, info.height
+            ),
+        ));
+    }
+    let mut buf = vec![0; size];
     let info = reader
         .next_frame(&mut buf)
         .map_err(|e| texture_err(path, format!("cannot decode PNG: {e}")))?;

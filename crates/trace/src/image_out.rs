@@ -78,18 +78,73 @@ pub fn exr_bytes(img: &RgbImage) -> Result<Vec<u8>, TraceError> {
     Ok(buf.into_inner())
 }
 
-/// Reads the first RGB(A) layer of an OpenEXR file as linear RGB.
+/// Encodes `img` as OpenEXR straight into `out` (no intermediate buffer): use it with
+/// `sharp_io::write_atomic_with(path, |w| write_exr_to(&img, w))`.
+pub fn write_exr_to<W: std::io::Write + std::io::Seek>(
+    img: &RgbImage,
+    out: &mut W,
+) -> std::io::Result<()> {
+    use exr::prelude::*;
+    let w = img.width as usize;
+    let channels = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
+        let p = img.pixels[y * w + x];
+        (p[0], p[1], p[2])
+    });
+    Image::from_channels((w, img.height as usize), channels)
+        .write()
+        .to_buffered(out)
+        .map_err(|e| std::io::Error::other(format!("cannot encode EXR: {e}")))
+}
+
+/// Writes `img` as OpenEXR to `path` with the workspace's one atomic writer, streaming.
+pub fn write_exr_atomic(path: &Path, img: &RgbImage) -> Result<(), TraceError> {
+    sharp_io::write_atomic_with(path, |w| write_exr_to(img, w))
+        .map_err(|e| TraceError::Image(e.to_string()))
+}
+
+/// Most pixels [`read_exr`] accepts (checked on the header, before the pixel buffer exists).
+pub const MAX_READ_PIXELS: usize = 1 << 26;
+
+/// Reads the first RGB(A) layer of an OpenEXR file as linear RGB. The file must be a regular
+/// file within the texture limit of `sharp-io`, of at most [`MAX_READ_PIXELS`] pixels.
 pub fn read_exr(path: &Path) -> Result<RgbImage, TraceError> {
-    let image = exr::prelude::read_first_rgba_layer_from_file(
-        path,
-        |res, _| (res.width(), vec![[0.0f32; 3]; res.width() * res.height()]),
-        |(w, px): &mut (usize, Vec<[f32; 3]>), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
-            px[pos.y() * *w + pos.x()] = [r, g, b];
-        },
-    )
-    .map_err(|e| TraceError::Image(format!("{}: cannot read EXR: {e}", path.display())))?;
+    let bytes = sharp_io::read_bounded(path, sharp_io::InputKind::Texture)
+        .map_err(|e| TraceError::Image(e.to_string()))?;
+    use exr::prelude::{ReadChannels as _, ReadLayers as _};
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .rgba_channels(
+            |res, _| {
+                let n = res.width().saturating_mul(res.height());
+                // An oversize header gets no buffer; the size check below reports it.
+                let px = if n <= MAX_READ_PIXELS {
+                    vec![[0.0f32; 3]; n]
+                } else {
+                    Vec::new()
+                };
+                (res.width(), px)
+            },
+            |(w, px): &mut (usize, Vec<[f32; 3]>), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+                if let Some(p) = px.get_mut(pos.y() * *w + pos.x()) {
+                    *p = [r, g, b];
+                }
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(Cursor::new(bytes))
+        .map_err(|e| TraceError::Image(format!("{}: cannot read EXR: {e}", path.display())))?;
     let size = image.layer_data.size;
     let (_, pixels) = image.layer_data.channel_data.pixels;
+    if pixels.len() != size.width().saturating_mul(size.height()) {
+        return Err(TraceError::Image(format!(
+            "{}: EXR of {}x{} pixels is larger than the {MAX_READ_PIXELS}-pixel limit",
+            path.display(),
+            size.width(),
+            size.height()
+        )));
+    }
     Ok(RgbImage {
         width: size.width() as u32,
         height: size.height() as u32,

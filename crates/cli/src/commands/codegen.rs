@@ -57,6 +57,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.space
         );
     };
+    crate::output::check_outputs(&[&args.out], &[&args.bundle])?;
     let bundle = Bundle::read(&args.bundle)
         .with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
     let name = args

@@ -85,6 +85,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     {
         bail!("nothing to convert: give --materials, --lights, --rgb or a texture");
     }
+    // Before any work: no output may be an input (bundle, spectra files, textures).
+    let mut inputs: Vec<PathBuf> = vec![args.bundle.clone()];
+    inputs.extend(
+        args.materials
+            .iter()
+            .chain(&args.lights)
+            .map(PathBuf::from)
+            .filter(|p| p.exists()),
+    );
+    inputs.extend(args.spectral_texture.iter().cloned());
+    inputs.extend(args.spectral_stack.iter().cloned());
+    inputs.extend(args.rgb_texture.iter().cloned());
+    crate::output::check_outputs(&[&args.out], &inputs)?;
+    crate::output::check_writable(&args.out)?;
     let bundle = Bundle::read(&args.bundle)
         .with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
     let request = ConvertRequest {
@@ -112,8 +126,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     if args.if_changed && args.out.is_file() {
         let manifest = request.manifest(&bundle)?;
-        let existing = std::fs::read(&args.out)
-            .with_context(|| format!("{}: cannot read", args.out.display()))?;
+        let existing = sharp_io::read_bounded(&args.out, sharp_io::InputKind::Table)?;
         if is_up_to_date(&existing, &manifest)
             && sharp_convert::table::texture_outputs_exist(&existing)
         {
@@ -125,6 +138,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     for w in &output.warnings {
         warn(w);
     }
+    // Texture names come from the inputs: none may land on an input either.
+    let texture_paths: Vec<&PathBuf> = output.textures.iter().map(|(p, _)| p).collect();
+    crate::output::check_outputs(&texture_paths, &inputs)?;
     for (path, bytes) in &output.textures {
         write_atomic(path, bytes)?;
     }

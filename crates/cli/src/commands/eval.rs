@@ -152,7 +152,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
         };
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", error_table(&per_light, basis.m()));
+        print!(
+            "{}",
+            output::escape_lines(&error_table(&per_light, basis.m()))
+        );
         println!(
             "{} on {} light(s) x {} material(s), lab {}, cond(T) of the bundle {:.3}",
             args.bundle.display(),
@@ -180,7 +183,7 @@ fn name_list(names: &[String], max: usize) -> String {
 
 fn print_diagnostics(diags: &[sharp_spectra::Diagnostic]) {
     for d in diags {
-        eprintln!("{d}");
+        eprintln!("{}", output::escape_lines(&d.to_string()));
     }
 }
 

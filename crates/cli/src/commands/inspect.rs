@@ -27,7 +27,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         s.push('\n');
         s
     } else {
-        describe(&bundle, &args.bundle.display().to_string())
+        // Every string of the summary came from the file: escape control characters.
+        crate::output::escape_lines(&describe(&bundle, &args.bundle.display().to_string()))
     };
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {

@@ -10,9 +10,7 @@ use sharp_trace::bench::{BenchCase, bench_render};
 use sharp_trace::compare::{DeStats, delta_e_2000_map, reference_white};
 use sharp_trace::de_map::{de_map_png, nice_scale};
 use sharp_trace::dispatch::{CarrierChoice, render_carrier};
-use sharp_trace::image_out::{
-    exr_bytes, png_bytes_srgb, read_exr, rgb_to_xyz_pixels, xyz_to_rgb_image,
-};
+use sharp_trace::image_out::{png_bytes_srgb, read_exr, rgb_to_xyz_pixels, xyz_to_rgb_image};
 use sharp_trace::integrator::PathSettings;
 use sharp_trace::job::{basis_from_bundle, coverage_warnings, fit_for_scene};
 use sharp_trace::render::RenderSettings;
@@ -222,6 +220,17 @@ pub fn run(args: Args) -> Result<ExitCode> {
             args.out.display()
         );
     }
+    // Before the render: no output may be an input, and every output must be writable.
+    let png_out = args.out.with_extension("png");
+    let mut outputs = vec![args.out.clone(), png_out];
+    outputs.extend(args.de_map.clone());
+    let mut inputs = vec![args.common.scene.clone()];
+    inputs.extend(args.common.bundle.clone());
+    inputs.extend(args.reference.clone());
+    crate::output::check_outputs(&outputs, &inputs)?;
+    for o in &outputs {
+        crate::output::check_writable(o)?;
+    }
     let p = prepare(&args.common)?;
     let choice = match args.carrier {
         CarrierArg::Rgb => CarrierChoice::Rgb,
@@ -249,7 +258,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         warn(format!("{bad} pixels had non-finite RGB and were set to 0"));
     }
     let png_path = args.out.with_extension("png");
-    write_atomic(&args.out, &exr_bytes(&rgb)?)?;
+    // Streamed into the temporary file: the image is not buffered a second time.
+    crate::output::write_atomic_with(&args.out, |w| sharp_trace::image_out::write_exr_to(&rgb, w))?;
     // The PNG is always sRGB: convert from XYZ if the EXR space is another.
     let srgb = if p.space.name == RgbSpace::srgb().name {
         rgb.clone()

@@ -116,11 +116,14 @@ pub fn run(cmd: SpectraCommand) -> anyhow::Result<ExitCode> {
 
 fn report(diags: &[Diagnostic]) {
     for d in diags {
-        eprintln!("{d}");
+        eprintln!("{}", crate::output::escape_lines(&d.to_string()));
     }
 }
 
 fn import(args: ImportArgs) -> anyhow::Result<ExitCode> {
+    // Before any work: `--out a.csv` on input a.csv (or a link to it) would destroy it.
+    crate::output::check_outputs(&[&args.out], &args.input.inputs)?;
+    crate::output::check_writable(&args.out)?;
     let opts = args.input.ingest_options();
     let grid = args.input.grid;
     match load::load_set(&args.input.inputs, &grid, &opts) {

@@ -1,0 +1,518 @@
+//! Issue 11 through the `sharp` binary: outputs written as if an attacker chose their names
+//! and paths, inputs read as if an attacker chose their size and contents.
+//!
+//! Every test checks the damage that the defect did (the bytes of a symlink's target, the
+//! type of a FIFO, the input of a same-file output), not only the exit status.
+
+#![cfg(unix)]
+
+use sharp_bundle::{Bundle, crc32, example_bundle};
+use std::os::unix::fs::FileTypeExt;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn sharp() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sharp"));
+    c.env_remove("SHARP_MAX_INPUT_BYTES");
+    c
+}
+
+fn run(c: &mut Command) -> (Output, String) {
+    let out = c.output().unwrap();
+    assert_ne!(out.status.code(), Some(101), "sharp panicked: {out:?}");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    (out, stderr)
+}
+
+const CSV: &str = "wavelength_nm,tile\n400,0.10\n410,0.11\n420,0.12\n430,0.13\n440,0.14\n450,0.15\n460,0.16\n470,0.17\n480,0.18\n490,0.19\n500,0.20\n510,0.21\n520,0.22\n530,0.23\n540,0.24\n550,0.25\n560,0.26\n570,0.27\n580,0.28\n590,0.29\n600,0.30\n610,0.31\n620,0.32\n630,0.33\n640,0.34\n650,0.35\n660,0.36\n670,0.37\n680,0.38\n690,0.39\n700,0.40\n";
+
+fn csv_in(dir: &Path) -> PathBuf {
+    let p = dir.join("a.csv");
+    std::fs::write(&p, CSV).unwrap();
+    p
+}
+
+fn import(input: &Path, out: &Path) -> (Output, String) {
+    run(sharp()
+        .args(["spectra", "import"])
+        .arg(input)
+        .arg("--out")
+        .arg(out))
+}
+
+fn bundle_in(dir: &Path) -> PathBuf {
+    let p = dir.join("b.sharp");
+    std::fs::write(&p, example_bundle().to_bytes()).unwrap();
+    p
+}
+
+// ---------------------------------------------------------------- planted symlinks
+
+/// The old writer used `.NAME.tmp-PID`: symlinks planted at every PID the child can get must
+/// not be written through.
+#[test]
+fn symlinks_planted_at_predictable_temporary_names_are_not_followed() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = csv_in(dir.path());
+    let victim = dir.path().join("victim.txt");
+    std::fs::write(&victim, b"precious bytes").unwrap();
+    let out = dir.path().join("out.csv");
+    let last: u32 = std::fs::read_to_string("/proc/sys/kernel/ns_last_pid")
+        .ok()
+        .and_then(|s| s.trim().parse().ok())
+        .unwrap_or(1);
+    for pid in last..last + 400 {
+        let _ = std::os::unix::fs::symlink(&victim, dir.path().join(format!(".out.csv.tmp-{pid}")));
+    }
+    let (o, err) = import(&input, &out);
+    assert!(o.status.success(), "{err}");
+    assert_eq!(std::fs::read(&victim).unwrap(), b"precious bytes");
+    let written = std::fs::read_to_string(&out).unwrap();
+    assert!(written.contains("tile"), "{written}");
+}
+
+/// A symlink at the output path itself is replaced as a link: its target keeps its bytes.
+#[test]
+fn a_symlink_output_is_replaced_and_its_target_is_unchanged() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = csv_in(dir.path());
+    let victim = dir.path().join("victim.txt");
+    std::fs::write(&victim, b"precious bytes").unwrap();
+    let out = dir.path().join("out.csv");
+    std::os::unix::fs::symlink(&victim, &out).unwrap();
+    let (o, err) = import(&input, &out);
+    assert!(o.status.success(), "{err}");
+    assert_eq!(std::fs::read(&victim).unwrap(), b"precious bytes");
+    assert!(std::fs::symlink_metadata(&out).unwrap().is_file());
+}
+
+// ---------------------------------------------------------------- FIFOs and devices
+
+#[test]
+fn a_fifo_output_is_refused_and_stays_a_fifo() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = csv_in(dir.path());
+    let fifo = dir.path().join("out.csv");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let t = Instant::now();
+    let (o, err) = import(&input, &fifo);
+    assert!(!o.status.success());
+    assert!(t.elapsed() < Duration::from_secs(20), "blocked on the FIFO");
+    assert!(err.contains("FIFO") && err.contains("out.csv"), "{err}");
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+}
+
+#[test]
+fn a_device_output_is_refused_and_stays_a_device() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = csv_in(dir.path());
+    let (o, err) = import(&input, Path::new("/dev/null"));
+    assert!(!o.status.success());
+    assert!(err.contains("character device"), "{err}");
+    let b = bundle_in(dir.path());
+    let (o, err) =
+        run(sharp()
+            .arg("codegen")
+            .arg(&b)
+            .args(["--lang", "wgsl", "--out", "/dev/null"]));
+    assert!(
+        !o.status.success() && err.contains("character device"),
+        "{err}"
+    );
+    assert!(
+        std::fs::symlink_metadata("/dev/null")
+            .unwrap()
+            .file_type()
+            .is_char_device()
+    );
+    // A directory is refused too (not replaced, not written into).
+    let sub = dir.path().join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    let (o, err) = import(&input, &sub);
+    assert!(!o.status.success() && err.contains("directory"), "{err}");
+    assert!(std::fs::read_dir(&sub).unwrap().next().is_none());
+}
+
+// ---------------------------------------------------------------- same file
+
+#[test]
+fn an_output_that_is_an_input_is_refused_and_the_input_is_unchanged() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = csv_in(dir.path());
+    let hard = dir.path().join("hard.csv");
+    std::fs::hard_link(&input, &hard).unwrap();
+    let soft = dir.path().join("soft.csv");
+    std::os::unix::fs::symlink(&input, &soft).unwrap();
+    let dotted = dir.path().join(".").join("a.csv");
+    for out in [&input, &hard, &soft, &dotted] {
+        let (o, err) = import(&input, out);
+        assert!(!o.status.success(), "{}", out.display());
+        assert!(err.contains("is also an input"), "{err}");
+        assert_eq!(std::fs::read_to_string(&input).unwrap(), CSV);
+    }
+    // The directory holding the input, as the output.
+    let (o, err) = import(&input, dir.path());
+    assert!(!o.status.success());
+    assert!(
+        err.contains("contains the input") || err.contains("directory"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&input).unwrap(), CSV);
+}
+
+#[test]
+fn codegen_and_convert_refuse_to_overwrite_their_bundle() {
+    let dir = tempfile::tempdir().unwrap();
+    let b = bundle_in(dir.path());
+    let before = std::fs::read(&b).unwrap();
+    let (o, err) = run(sharp()
+        .arg("codegen")
+        .arg(&b)
+        .args(["--lang", "wgsl", "--out"])
+        .arg(&b));
+    assert!(
+        !o.status.success() && err.contains("is also an input"),
+        "{err}"
+    );
+    let link = dir.path().join("link.sharp");
+    std::os::unix::fs::symlink(&b, &link).unwrap();
+    let (o, err) = run(sharp()
+        .arg("convert")
+        .arg(&b)
+        .args(["--materials", "grey", "--out"])
+        .arg(&link));
+    assert!(
+        !o.status.success() && err.contains("is also an input"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(&b).unwrap(), before);
+}
+
+// ---------------------------------------------------------------- unbounded reads
+
+#[test]
+fn dev_zero_is_refused_quickly_by_every_reader() {
+    let t = Instant::now();
+    for args in [
+        vec!["spectra", "check", "/dev/zero"],
+        vec!["inspect", "/dev/zero"],
+        vec![
+            "eval",
+            "/dev/zero",
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+        ],
+    ] {
+        let (o, err) = run(sharp().args(&args));
+        assert!(!o.status.success(), "{args:?}");
+        assert!(
+            err.contains("/dev/zero") && err.contains("character device"),
+            "{args:?}: {err}"
+        );
+    }
+    assert!(t.elapsed() < Duration::from_secs(30), "{:?}", t.elapsed());
+}
+
+#[test]
+fn oversize_inputs_are_refused_before_reading_with_the_limit_and_how_to_raise_it() {
+    let dir = tempfile::tempdir().unwrap();
+    // Sparse: 300 MB of size, no disk.
+    let big = dir.path().join("big.csv");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(300 << 20)
+        .unwrap();
+    let t = Instant::now();
+    let (o, err) = run(sharp().args(["spectra", "check"]).arg(&big));
+    assert!(!o.status.success());
+    assert!(
+        err.contains("big.csv") && err.contains("256 MiB") && err.contains("SHARP_MAX_INPUT_BYTES"),
+        "{err}"
+    );
+    let big_bundle = dir.path().join("big.sharp");
+    std::fs::File::create(&big_bundle)
+        .unwrap()
+        .set_len(2 << 30)
+        .unwrap();
+    let (o, err) = run(sharp().arg("inspect").arg(&big_bundle));
+    assert!(!o.status.success() && err.contains("1024 MiB"), "{err}");
+    // Under the limit but not a bundle: refused on the magic, after reading 8 bytes.
+    let zeros = dir.path().join("zeros.sharp");
+    std::fs::File::create(&zeros)
+        .unwrap()
+        .set_len(500 << 20)
+        .unwrap();
+    let (o, err) = run(sharp().arg("inspect").arg(&zeros));
+    assert!(
+        !o.status.success() && err.contains("not a .sharp bundle"),
+        "{err}"
+    );
+    assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
+    // The environment variable changes the limit.
+    let small = csv_in(dir.path());
+    let (o, err) = run(sharp()
+        .env("SHARP_MAX_INPUT_BYTES", "16")
+        .args(["spectra", "check"])
+        .arg(&small));
+    assert!(!o.status.success() && err.contains("16 bytes"), "{err}");
+}
+
+// ---------------------------------------------------------------- duplicate JSON keys
+
+#[test]
+fn duplicate_json_keys_are_errors_with_line_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            "spectra.json",
+            "{\"spectra\": [{\"name\": \"a\", \"wavelengths_nm\": [400, 700], \"values\": [0.1, 0.2]}],\n \"spectra\": []}\n",
+            "\"spectra\"",
+            ":2:2:",
+        ),
+        (
+            "name.json",
+            "{\"name\": \"a\",\n \"name\": \"b\", \"wavelengths_nm\": [400, 700], \"values\": [0.1, 0.2]}\n",
+            "\"name\"",
+            ":2:2:",
+        ),
+        (
+            "values.json",
+            "{\"name\": \"a\", \"wavelengths_nm\": [400, 700], \"values\": [0.1, 0.2],\n  \"values\": [0.3, 0.4]}\n",
+            "\"values\"",
+            ":2:3:",
+        ),
+    ];
+    for (file, text, key, at) in cases {
+        let p = dir.path().join(file);
+        std::fs::write(&p, text).unwrap();
+        let (o, _) = run(sharp().args(["spectra", "check"]).arg(&p));
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{file}: {stdout}");
+        assert!(
+            err.contains("duplicate key") && err.contains(key) && err.contains(at),
+            "{file}: {err}"
+        );
+    }
+}
+
+// ---------------------------------------------------------------- crafted bundles
+
+/// Offset and length of section `tag` in bundle bytes.
+fn section(bytes: &[u8], tag: &[u8; 4]) -> (usize, usize) {
+    let count = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    for i in 0..count {
+        let e = 24 + 24 * i;
+        if &bytes[e..e + 4] == tag {
+            let off = u64::from_le_bytes(bytes[e + 8..e + 16].try_into().unwrap()) as usize;
+            let len = u64::from_le_bytes(bytes[e + 16..e + 24].try_into().unwrap()) as usize;
+            return (off, len);
+        }
+    }
+    panic!("no section");
+}
+
+fn recompute_checksum(bytes: &mut [u8]) {
+    let body = bytes.len() - 4;
+    let c = crc32(&bytes[..body]);
+    bytes[body..].copy_from_slice(&c.to_le_bytes());
+}
+
+/// Offsets in INFO: the three strings, then white XYZ, then the CAT string, then k.
+struct Info {
+    tool: (usize, usize),
+    observer: (usize, usize),
+    white: usize,
+    k: usize,
+}
+
+fn info(bytes: &[u8]) -> Info {
+    let (mut at, _) = section(bytes, b"INFO");
+    let mut s = || {
+        let len = u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+        let r = (at + 4, len);
+        at += 4 + len;
+        r
+    };
+    let tool = s();
+    let observer = s();
+    let _reference = s();
+    let white = at;
+    at += 24;
+    let mut s = || {
+        let len = u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+        at += 4 + len;
+    };
+    s();
+    Info {
+        tool,
+        observer,
+        white,
+        k: at,
+    }
+}
+
+fn crafted(dir: &Path, name: &str, patch: impl FnOnce(&mut Vec<u8>)) -> PathBuf {
+    let mut bytes = example_bundle().to_bytes();
+    patch(&mut bytes);
+    recompute_checksum(&mut bytes);
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+#[test]
+fn crafted_bundles_with_valid_checksums_are_refused_by_their_contents() {
+    let dir = tempfile::tempdir().unwrap();
+    let huge_n = crafted(dir.path(), "huge_n.sharp", |b| {
+        // n = 89,601 on 300-1000 nm at 0.0078125 nm: a consistent grid that made eval
+        // allocate 64 GB.
+        let (g, _) = section(b, b"GRID");
+        b[g..g + 8].copy_from_slice(&300f64.to_le_bytes());
+        b[g + 8..g + 16].copy_from_slice(&1000f64.to_le_bytes());
+        b[g + 16..g + 24].copy_from_slice(&0.0078125f64.to_le_bytes());
+        b[g + 24..g + 28].copy_from_slice(&89_601u32.to_le_bytes());
+    });
+    let observer = crafted(dir.path(), "observer.sharp", |b| {
+        let (at, len) = info(b).observer;
+        assert_eq!(&b[at..at + len], b"cie1931-2");
+        b[at..at + len].copy_from_slice(b"cie1931-X");
+    });
+    let white = crafted(dir.path(), "white.sharp", |b| {
+        let at = info(b).white;
+        b[at..at + 8].copy_from_slice(&(-0.95f64).to_le_bytes());
+    });
+    let k = crafted(dir.path(), "k.sharp", |b| {
+        let at = info(b).k;
+        b[at..at + 8].copy_from_slice(&1e300f64.to_le_bytes());
+    });
+    let escape = crafted(dir.path(), "escape.sharp", |b| {
+        let (at, len) = info(b).tool;
+        let evil = b"\x1b[2J\x1b]0;pwn\x07a";
+        assert_eq!(len, evil.len(), "tool version is 'sharp example'");
+        b[at..at + len].copy_from_slice(evil);
+    });
+    let report = crafted(dir.path(), "report.sharp", |b| {
+        let (at, len) = section(b, b"REPT");
+        let text = String::from_utf8(b[at..at + len].to_vec()).unwrap();
+        let needle = "\"cost\":";
+        let i = text.find(needle).unwrap() + needle.len();
+        // Same length: the number becomes -99...9.
+        let len = text[i..].find([',', '}']).unwrap();
+        assert!(len >= 2, "{text}");
+        b[at + i] = b'-';
+        for x in &mut b[at + i + 1..at + i + len] {
+            *x = b'9';
+        }
+    });
+    let t = Instant::now();
+    for (p, expected) in [
+        (&huge_n, "above the limit of 10000 samples"),
+        (&observer, "unknown observer"),
+        (&white, "white XYZ"),
+        (&k, "XYZ scale"),
+        (&escape, "tool version"),
+        (&report, "cost"),
+    ] {
+        let checked = Bundle::read(p).unwrap_err().to_string();
+        assert!(checked.contains(expected), "{}: {checked}", p.display());
+        for cmd in [vec!["inspect".to_string()], vec!["eval".into()]] {
+            let mut c = sharp();
+            c.args(&cmd).arg(p);
+            if cmd[0] == "eval" {
+                c.args(["--lights", "D65", "--materials", "colorchecker24"]);
+            }
+            let (o, err) = run(&mut c);
+            assert!(!o.status.success(), "{cmd:?} {}", p.display());
+            assert!(err.contains(expected), "{cmd:?} {}: {err}", p.display());
+            assert!(
+                !o.stderr.contains(&0x1b) && !o.stdout.contains(&0x1b),
+                "raw escape printed: {err}"
+            );
+        }
+    }
+    assert!(t.elapsed() < Duration::from_secs(60), "{:?}", t.elapsed());
+}
+
+/// Names inside a valid bundle reach the terminal escaped.
+#[test]
+fn inspect_escapes_control_characters_of_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut parts = example_bundle().parts().clone();
+    let evil = "grey\x1b[31m\u{9b}1m";
+    let i = parts
+        .materials
+        .iter()
+        .position(|m| m.name == "grey")
+        .unwrap();
+    parts.materials[i].name = evil.into();
+    let j = parts
+        .report
+        .materials
+        .iter()
+        .position(|m| m == "grey")
+        .unwrap();
+    parts.report.materials[j] = evil.into();
+    let b = Bundle::new(parts).unwrap();
+    let p = dir.path().join("names.sharp");
+    std::fs::write(&p, b.to_bytes()).unwrap();
+    let (o, err) = run(sharp().arg("inspect").arg(&p));
+    assert!(o.status.success(), "{err}");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("grey\\x1b[31m\\u{9b}1m"), "{stdout}");
+    assert!(!o.stdout.contains(&0x1b) && !stdout.contains('\u{9b}'));
+}
+
+// ---------------------------------------------------------------- stale temporaries
+
+#[test]
+fn stale_temporaries_of_killed_writes_are_removed() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = csv_in(dir.path());
+    let out = dir.path().join("out.csv");
+    // A PID that has exited.
+    let mut child = Command::new("true").spawn().unwrap();
+    let dead = child.id();
+    child.wait().unwrap();
+    let stale = [
+        dir.path()
+            .join(format!(".out.csv.sharp-tmp-{dead}-0123456789abcdef")),
+        dir.path().join(format!(".out.csv.tmp-{dead}")),
+    ];
+    let alive = dir.path().join(format!(
+        ".out.csv.sharp-tmp-{}-0123456789abcdef",
+        std::process::id()
+    ));
+    for p in stale.iter().chain([&alive]) {
+        std::fs::write(p, b"half a file").unwrap();
+    }
+    let (o, err) = import(&input, &out);
+    assert!(o.status.success(), "{err}");
+    for p in &stale {
+        assert!(!p.exists(), "{} was not removed", p.display());
+    }
+    assert!(
+        alive.exists(),
+        "a temporary of a running process was removed"
+    );
+    let left: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(".out.csv") && !n.contains(&std::process::id().to_string()))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
