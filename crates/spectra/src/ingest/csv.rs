@@ -97,6 +97,9 @@ pub(crate) fn split_records(
     out
 }
 
+/// Most fields one record (line) may have: a spreadsheet has at most 16384 columns.
+pub const MAX_FIELDS_PER_RECORD: usize = 100_000;
+
 /// The records of a text, one at a time: a parser keeps only the record it is looking at, so
 /// reading a file takes memory for the text and the numbers kept, not for every field of every
 /// line (which cost about 30 bytes per input byte). Comment lines, blank lines and trailing
@@ -209,6 +212,17 @@ impl<'a> Records<'a> {
                     continue;
                 }
                 finish_field(&mut fields, &mut field, Pos::new(line, col + 1));
+                if fields.len() > MAX_FIELDS_PER_RECORD {
+                    // One line of 100 MB of commas would otherwise hold 100 million fields.
+                    self.diags.push(
+                        Diagnostic::error(format!(
+                            "line has more than {MAX_FIELDS_PER_RECORD} fields; the rest of the file is not read"
+                        ))
+                        .at(record_line, MAX_FIELDS_PER_RECORD + 1),
+                    );
+                    self.done = true;
+                    return None;
+                }
                 field_started = false;
                 after_quote = false;
                 reported_after_quote = false;
@@ -548,6 +562,16 @@ mod tests {
         split_records("nm,\"abc\n400,1\n", Delimiter::Comma, &mut diags);
         assert_eq!(diags.len(), 1);
         assert_eq!((diags[0].line, diags[0].column), (Some(1), Some(2)));
+    }
+
+    #[test]
+    fn a_line_of_only_commas_is_one_error_not_an_allocation_per_comma() {
+        let text = ",".repeat(3 * MAX_FIELDS_PER_RECORD);
+        let mut diags = Vec::new();
+        let r = split_records(&text, Delimiter::Comma, &mut diags);
+        assert!(r.is_empty());
+        assert_eq!(diags.len(), 1);
+        assert!(diags[0].message.contains("more than 100000 fields"), "{diags:?}");
     }
 
     #[test]
