@@ -38,7 +38,7 @@ impl Bundle {
         let head = r.prefix(MAGIC.len())?;
         if head != MAGIC {
             // The decoder names the problem (not a bundle, or truncated inside the magic).
-            return Bundle::from_bytes_named(&head.to_vec(), &name);
+            return Bundle::from_bytes_named(head, &name);
         }
         let bytes = r.finish()?;
         Bundle::from_bytes_named(&bytes, &name)

@@ -26,12 +26,9 @@ fn write_csv(path: &Path, target: usize) -> usize {
         header += &format!(",s{c}");
     }
     header.push('\n');
-    let mut row_bytes = 0;
     let mut total = header.len();
     f.write_all(header.as_bytes()).unwrap();
-    // Many files, each one grid: repeat the 61 wavelengths in blocks; names differ per block
-    // is not possible in a wide CSV, so the block is the whole file and rows are the grid
-    // wavelengths at a fine step instead.
+    // Rows at a fine wavelength step (0.0003 nm), so that one wide file reaches the size.
     let mut nm = 400.0f64;
     let mut i = 0u64;
     while total < target {
@@ -41,13 +38,11 @@ fn write_csv(path: &Path, target: usize) -> usize {
             row += &format!(",{v:.4}");
         }
         row.push('\n');
-        row_bytes = row.len();
         total += row.len();
         f.write_all(row.as_bytes()).unwrap();
         nm += 0.0003;
         i += 1;
     }
-    let _ = row_bytes;
     total
 }
 
@@ -101,8 +96,7 @@ fn child_reads_the_file() {
         return;
     };
     let before = vm_hwm_kib().unwrap();
-    let mut opts = IngestOptions::default();
-    opts.strict = false;
+    let opts = IngestOptions::default();
     let got = read_path(Path::new(&path), &opts);
     let after = vm_hwm_kib().unwrap();
     match got {

@@ -571,7 +571,10 @@ mod tests {
         let r = split_records(&text, Delimiter::Comma, &mut diags);
         assert!(r.is_empty());
         assert_eq!(diags.len(), 1);
-        assert!(diags[0].message.contains("more than 100000 fields"), "{diags:?}");
+        assert!(
+            diags[0].message.contains("more than 100000 fields"),
+            "{diags:?}"
+        );
     }
 
     #[test]
