@@ -49,12 +49,6 @@ impl Bundle {
     /// sees the old file (or none) or the complete new one, even if the process is killed.
     /// Refuses a `path` that is not a regular file (directory, FIFO, device).
     pub fn write_atomic(&self, path: &Path) -> Result<(), BundleError> {
-        write_atomic(path, &self.to_bytes())
+        Ok(sharp_io::write_atomic(path, &self.to_bytes())?)
     }
-}
-
-/// Atomic write of `bytes` to `path`: [`sharp_io::write_atomic`] with the error as a
-/// [`BundleError`]. Kept so that existing callers compile; new code calls `sharp_io`.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BundleError> {
-    Ok(sharp_io::write_atomic(path, bytes)?)
 }

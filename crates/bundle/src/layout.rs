@@ -65,10 +65,12 @@ pub fn tag_str(tag: &Tag) -> String {
         .collect()
 }
 
-/// Most grid samples a bundle may have (a reader checks n before any allocation; the writer
-/// refuses more). 300-1000 nm at 0.1 nm is 7001 samples.
-pub const MAX_SAMPLES: usize = 10_000;
-/// Most sharp coefficients (m) a bundle may have.
+/// Most grid samples a bundle may have, the grid limit of every sharp tool (a reader checks n
+/// before any allocation; the writer refuses more).
+pub const MAX_SAMPLES: usize = sharp_spectra::MAX_GRID_SAMPLES;
+/// Most coefficients (m) a bundle may have. The fitter stops at [`sharp_model::MAX_M`], but a
+/// bundle may also carry an exact reference basis such as the identity of the default grid
+/// (m = n = 61).
 pub const MAX_M: usize = 64;
 /// Most entries of the light or material table.
 pub const MAX_TABLE_ENTRIES: usize = 1_000_000;

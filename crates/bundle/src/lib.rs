@@ -49,4 +49,3 @@ pub use checksum::crc32;
 pub use display_space::DisplaySpace;
 pub use error::{BundleError, DecodeError};
 pub use example::example_bundle;
-pub use io::write_atomic;

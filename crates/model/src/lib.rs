@@ -30,6 +30,11 @@
 //! assert!((s.p99 - 8.79).abs() < 1e-12);
 //! ```
 
+/// The most coefficients a sharp basis may have: the fitter refuses more and bundle readers
+/// refuse bundles with more. Beyond it the fit's time grows past what an interactive tool
+/// should take, and no published use of sharp bases needs more.
+pub const MAX_M: usize = 16;
+
 pub mod report;
 pub mod sharp_basis;
 pub mod stats;

@@ -131,8 +131,7 @@ fn new_row(light: &str, representation: &str, m: Option<usize>) -> Row {
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<(), DemoError> {
-    sharp_bundle::write_atomic(path, bytes)
-        .map_err(|e| DemoError(format!("{}: {e}", path.display())))
+    sharp_io::write_atomic(path, bytes).map_err(|e| DemoError(format!("{}: {e}", path.display())))
 }
 
 /// Runs the demo into `out_dir` and returns what it measured (also written as report.json).
@@ -143,6 +142,9 @@ pub fn run_demo(
     quick: bool,
 ) -> Result<DemoReport, DemoError> {
     let started = Instant::now();
+    // Nothing the demo writes may land on its scene, and a read-only location fails now, not
+    // after minutes of fitting and rendering.
+    sharp_io::check_outputs(&[out_dir], &[scene]).map_err(|e| DemoError(e.to_string()))?;
     for sub in ["bundles", "renders", "maps"] {
         std::fs::create_dir_all(out_dir.join(sub)).map_err(|e| {
             DemoError(format!(

@@ -167,8 +167,8 @@ fn scene_err(path: &Path, msg: impl std::fmt::Display) -> TraceError {
 
 /// Reads and builds the scene at `path`.
 pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| scene_err(path, format!("cannot read: {e}")))?;
+    let text = sharp_io::read_to_string_bounded(path, sharp_io::InputKind::Config)
+        .map_err(|e| scene_err(path, format!("cannot read: {e}")))?;
     let file: SceneFile = toml::from_str(&text).map_err(|e| {
         // toml reports a byte span; turn it into line:column.
         let (line, col) = e.span().map(|s| line_col(&text, s.start)).unwrap_or((1, 1));

@@ -137,6 +137,18 @@ fn request(args: &Args) -> Result<(FitRequest, PathBuf)> {
             dir.display()
         );
     }
+    // The bundle must not land on an input, and the fit must not run for nothing.
+    let mut inputs: Vec<PathBuf> = args
+        .lights
+        .iter()
+        .chain(&args.materials)
+        .map(PathBuf::from)
+        .filter(|p| p.exists())
+        .collect();
+    inputs.extend(args.config.iter().cloned());
+    inputs.extend(args.scene.iter().cloned());
+    crate::output::check_outputs(&[&out], &inputs)?;
+    crate::output::check_writable(&out)?;
     let grid: Grid = match &args.grid {
         Some(g) => g.parse().map_err(|e| anyhow::anyhow!("--grid {g}: {e}"))?,
         None => Grid::default(),

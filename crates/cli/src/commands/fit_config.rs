@@ -42,7 +42,7 @@ pub(crate) fn merge_config(mut args: Args) -> Result<Args> {
     let Some(path) = args.config.clone() else {
         return Ok(args);
     };
-    let text = std::fs::read_to_string(&path)
+    let text = sharp_io::read_to_string_bounded(&path, sharp_io::InputKind::Config)
         .with_context(|| format!("{}: cannot read config", path.display()))?;
     let cfg: FitConfig =
         toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
