@@ -443,9 +443,22 @@ pub fn fit_basis(
                 patience: opts.lm_patience,
                 ..LmOptions::default()
             };
+            let profile = std::env::var_os("SHARP_FIT_PROFILE").is_some();
             let results: Vec<Option<(DMatrix<f64>, Evaluation, u64)>> = starts
                 .par_iter()
-                .map(|(_, t0)| refine(&objective, t0, &ropts))
+                .map(|(name, t0)| {
+                    let clock = std::time::Instant::now();
+                    let r = refine(&objective, t0, &ropts);
+                    if profile {
+                        eprintln!(
+                            "profile m={m} start '{name}': {:.3} s, {:?} Jacobians, cost {:?}",
+                            clock.elapsed().as_secs_f64(),
+                            r.as_ref().map(|x| x.2),
+                            r.as_ref().map(|x| x.1.total)
+                        );
+                    }
+                    r
+                })
                 .collect();
             let mut best: Option<(usize, DMatrix<f64>, Evaluation, u64)> = None;
             let totals: Vec<f64> = results.iter().flatten().map(|r| r.1.total).collect();

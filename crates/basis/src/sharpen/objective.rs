@@ -575,3 +575,202 @@ pub fn condition_number(t: &DMatrix<f64>) -> f64 {
         f64::INFINITY
     }
 }
+
+/// The Gauss-Newton model of the objective at one T, in *relative* coordinates: the step is
+/// `T -> T (I + D)`, and `D` (m x m) is flattened row-major (`D[(g, a)]` is parameter
+/// `g m + a`). See [`Objective::normal_equations`].
+#[derive(Clone, Debug)]
+pub struct NormalEquations {
+    /// The objective at T (`||r||^2`, i.e. [`Evaluation::total`]).
+    pub cost: f64,
+    /// `J^T J` (m^2 x m^2) of the residuals with respect to D.
+    pub jtj: DMatrix<f64>,
+    /// `J^T r` (m^2).
+    pub jtr: DVector<f64>,
+}
+
+impl Objective {
+    /// `J^T J`, `J^T r` and `||r||^2` of [`Objective::residuals`] with respect to a
+    /// *relative* step `dT = T D`, without forming J.
+    ///
+    /// With `dT = T D` we get `dP = -D P`, and for every residual `r = T w - c` (one bounce
+    /// `w = u o v`, second bounce `w = u o diag(M)`, `M = P Y P^T`):
+    ///
+    /// ```text
+    /// dr = T z,   z_g = sum_a D[g, a] B[g, a],
+    /// B[g, a] = w_a - u_a v_g - u_g v_a                  (one bounce)
+    /// B[g, a] = w_a - u_a M_gg - 2 u_g M_ag              (second bounce, compressed)
+    /// B[g, a] = w_a - u_a h_g - u_g (l_a r_g + l_g r_a)  (second bounce, explicit pair l, r)
+    /// ```
+    ///
+    /// so a residual's Jacobian is `V S` with `V = H T` (H the metric) shared by every residual
+    /// and `S` (m x m^2) nonzero only at `(g, (g, a)) = B[g, a]`. Hence
+    /// `J^T J[(g, a), (g', a')] = (V^T V)[g, g'] sum_k s_k B_k[g, a] B_k[g', a']`: one
+    /// GEMM of the stacked `vec B_k` (m^2 x K), O(K m^4) instead of the O(K m^5) of forming
+    /// the m K x m^2 Jacobian and its normal matrix (K = number of residual columns).
+    /// `J^T r[(g, a)] = sum_k s_k B_k[g, a] (V^T H r_k)_g`. The conditioning penalty adds
+    /// its rank-one term with gradient `T^T d(ln cond)/dT`. Same point, same residuals: the
+    /// Gauss-Newton step in D is the Gauss-Newton step in T mapped by `dT = T D`.
+    pub fn normal_equations(&self, t: &DMatrix<f64>) -> Option<NormalEquations> {
+        let m = self.m;
+        let mm = m * m;
+        let p = t.clone().try_inverse()?;
+        let v = match &self.metric {
+            Some(h) => h * t,
+            None => t.clone(),
+        };
+        let hth: Option<DMatrix<f64>> = self.metric.as_ref().map(|h| h.transpose() * h);
+        let vtv = v.transpose() * &v;
+        let vt = t.transpose();
+        let cols: usize = self
+            .one
+            .iter()
+            .map(|b| b.targets.ncols())
+            .chain(self.two.iter().map(|b| b.targets.ncols()))
+            .sum();
+        let mut bmat = DMatrix::<f64>::zeros(mm, cols);
+        let mut jtr = DVector::<f64>::zeros(mm);
+        let mut cost = 0.0;
+        let mut col = 0;
+        let mut bk = vec![0.0; mm];
+        // one residual column: scale s = sqrt(weight); writes vec(B) and the gradient
+        let mut emit = |bk: &[f64], r: &[f64], weight: f64, col: &mut usize| -> f64 {
+            let hr: Vec<f64> = match &hth {
+                Some(g) => small_mul_vec(g, r),
+                None => r.to_vec(),
+            };
+            // T^T (H^T H r)
+            let zr = small_mul_vec(&vt, &hr);
+            let energy: f64 = match &self.metric {
+                Some(h) => small_mul_vec(h, r).iter().map(|x| x * x).sum(),
+                None => r.iter().map(|x| x * x).sum(),
+            };
+            let s = weight.sqrt();
+            let out = &mut bmat.as_mut_slice()[*col * mm..(*col + 1) * mm];
+            for (o, b) in out.iter_mut().zip(bk) {
+                *o = s * b;
+            }
+            let js = jtr.as_mut_slice();
+            for g in 0..m {
+                let z = weight * zr[g];
+                for a in 0..m {
+                    js[g * m + a] += z * bk[g * m + a];
+                }
+            }
+            *col += 1;
+            weight * energy
+        };
+        let w1 = self.one_scale;
+        for block in &self.one {
+            let u = small_mul_vec(&p, block.light.as_slice());
+            for k in 0..block.materials.ncols() {
+                let vv = small_mul_vec(&p, block.materials.column(k).as_slice());
+                let w: Vec<f64> = (0..m).map(|g| u[g] * vv[g]).collect();
+                let r = residual(t, &w, block.targets.column(k).as_slice());
+                for g in 0..m {
+                    for a in 0..m {
+                        bk[g * m + a] = w[a] - u[a] * vv[g] - u[g] * vv[a];
+                    }
+                }
+                cost += emit(&bk, &r, w1, &mut col);
+            }
+        }
+        let w2 = self.two_scale * self.two_bounce_weight;
+        let mut c_mat = DMatrix::<f64>::zeros(m, m);
+        let mut mk = DMatrix::<f64>::zeros(m, m);
+        for block in &self.two {
+            let u = small_mul_vec(&p, block.light.as_slice());
+            match &block.inputs {
+                PairInputs::Compressed { ys } => {
+                    for (k, y) in ys.iter().enumerate() {
+                        small_mul(&p, y, &mut c_mat);
+                        // M = (P Y) P^T
+                        let (cs, ps, ms) = (c_mat.as_slice(), p.as_slice(), mk.as_mut_slice());
+                        ms.iter_mut().for_each(|x| *x = 0.0);
+                        for q in 0..m {
+                            let cq = &cs[q * m..(q + 1) * m];
+                            for cc in 0..m {
+                                let z = ps[cc + q * m];
+                                let out = &mut ms[cc * m..(cc + 1) * m];
+                                for (o, c) in out.iter_mut().zip(cq) {
+                                    *o += c * z;
+                                }
+                            }
+                        }
+                        let h: Vec<f64> = (0..m).map(|g| mk[(g, g)]).collect();
+                        let w: Vec<f64> = (0..m).map(|g| u[g] * h[g]).collect();
+                        let r = residual(t, &w, block.targets.column(k).as_slice());
+                        for g in 0..m {
+                            for a in 0..m {
+                                bk[g * m + a] = w[a] - u[a] * h[g] - 2.0 * u[g] * mk[(a, g)];
+                            }
+                        }
+                        cost += emit(&bk, &r, w2, &mut col);
+                    }
+                }
+                PairInputs::Explicit { left, right } => {
+                    for k in 0..left.ncols() {
+                        let vl = small_mul_vec(&p, left.column(k).as_slice());
+                        let vr = small_mul_vec(&p, right.column(k).as_slice());
+                        let h: Vec<f64> = (0..m).map(|g| vl[g] * vr[g]).collect();
+                        let w: Vec<f64> = (0..m).map(|g| u[g] * h[g]).collect();
+                        let r = residual(t, &w, block.targets.column(k).as_slice());
+                        for g in 0..m {
+                            for a in 0..m {
+                                bk[g * m + a] =
+                                    w[a] - u[a] * h[g] - u[g] * (vl[a] * vr[g] + vl[g] * vr[a]);
+                            }
+                        }
+                        cost += emit(&bk, &r, w2, &mut col);
+                    }
+                }
+            }
+        }
+        let bt = bmat.transpose();
+        let mut jtj = &bmat * &bt; // a GEMM (nalgebra's tr_mul is a dot loop)
+        {
+            let js = jtj.as_mut_slice();
+            for gp in 0..m {
+                for ap in 0..m {
+                    let c = gp * m + ap;
+                    let colv = &mut js[c * mm..(c + 1) * mm];
+                    for g in 0..m {
+                        let wv = vtv[(g, gp)];
+                        for x in &mut colv[g * m..(g + 1) * m] {
+                            *x *= wv;
+                        }
+                    }
+                }
+            }
+        }
+        // conditioning penalty, one more residual
+        let svd = t.clone().svd(true, true);
+        let sv = &svd.singular_values;
+        let (imax, imin) = (sv.imax(), sv.imin());
+        let (smax, smin) = (sv[imax], sv[imin]);
+        if !(smin > 0.0) || !smax.is_finite() {
+            return None;
+        }
+        let excess = (smax / smin / self.max_cond).ln();
+        if excess > 0.0 {
+            let sr = self.cond_penalty.sqrt();
+            let (uu, vvt) = (svd.u.as_ref()?, svd.v_t.as_ref()?);
+            let dlog =
+                uu.column(imax) * vvt.row(imax) / smax - uu.column(imin) * vvt.row(imin) / smin;
+            let rel = t.transpose() * dlog; // d/dD = T^T d/dT
+            let jp: Vec<f64> = (0..mm).map(|i| sr * rel[(i / m, i % m)]).collect();
+            let rp = sr * excess;
+            cost += rp * rp;
+            for i in 0..mm {
+                jtr[i] += rp * jp[i];
+                for j in 0..mm {
+                    jtj[(i, j)] += jp[i] * jp[j];
+                }
+            }
+        }
+        if !cost.is_finite() || jtr.iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        Some(NormalEquations { cost, jtj, jtr })
+    }
+}
