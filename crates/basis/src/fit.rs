@@ -95,6 +95,14 @@ pub enum SpectralWeighting {
 /// lights can move energy there).
 pub const OBSERVER_WEIGHT_FLOOR: f64 = 0.02;
 
+/// Default [`FitOptions::screen_jacobians`]: on Munsell 1269 x D65 / A / F2 the starts that
+/// end at the best minimum are among the best three after 12 Gauss-Newton steps, while the
+/// ones that end elsewhere take 100-500 steps to get there.
+pub const DEFAULT_SCREEN_JACOBIANS: usize = 12;
+
+/// Default [`FitOptions::keep_starts`].
+pub const DEFAULT_KEEP_STARTS: usize = 3;
+
 /// Options of [`fit_basis`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -124,6 +132,15 @@ pub struct FitOptions {
     pub df_intervals: Option<Vec<(f64, f64)>>,
     /// Levenberg-Marquardt budget per start, in units of m^2 + 1 residual evaluations.
     pub lm_patience: usize,
+    /// Fit m = 1, 2, ..., m in turn, each also started from the previous fit embedded
+    /// (`diag(T_prev, t)`), so that the cost never rises with m: a larger m never gives a
+    /// worse basis by the fit's own measure. Default on.
+    pub nested: bool,
+    /// Jacobians every start gets before only the best [`FitOptions::keep_starts`] (and the
+    /// nested start) are refined to convergence; 0 refines every start fully.
+    pub screen_jacobians: usize,
+    /// Starts refined to convergence after screening.
+    pub keep_starts: usize,
 }
 
 impl Default for FitOptions {
@@ -146,6 +163,9 @@ impl Default for FitOptions {
             random_starts: 4,
             df_intervals: None,
             lm_patience: LmOptions::default().patience,
+            nested: true,
+            screen_jacobians: DEFAULT_SCREEN_JACOBIANS,
+            keep_starts: DEFAULT_KEEP_STARTS,
         }
     }
 }
@@ -268,255 +288,487 @@ pub const DIRECT_MAX_PAIRS: usize = 250_000;
 pub const DIRECT_MAX_JACOBIAN: usize = 40_000_000;
 
 /// Fit a sharp basis of `m` vectors to `lights` x `materials` (both on the same grid).
+///
+/// With [`FitOptions::nested`] (the default) the reduced and direct solvers fit m = 1, ..., m
+/// in turn ([`NestedFitter`]), each also from the previous fit, so `fit_basis(.., m + 1, ..)`
+/// never has a higher [`FitOutcome::cost`] than `fit_basis(.., m, ..)`.
 pub fn fit_basis(
     lights: &SpectrumSet,
     materials: &SpectrumSet,
     m: usize,
     opts: &FitOptions,
 ) -> Result<FitOutcome, FitError> {
-    validate(lights, materials, opts)?;
-    let grid = lights.grid;
-    let n = grid.len();
-    if m == 0 || m > n {
-        return Err(FitError::InvalidM { m, n });
-    }
-    let p = lights.len();
-    let qn = materials.len();
-    let names: Vec<String> = lights.spectra.iter().map(|s| s.name.clone()).collect();
-    let mut e = DMatrix::from_fn(n, p, |r, c| lights.spectra[c].values[r]);
-    let s = DMatrix::from_fn(n, qn, |r, c| materials.spectra[c].values[r]);
-    let y_bar = luminance_weights(&grid);
-    let scales = light_scales(&e, &names, opts.light_weighting, &y_bar)?;
-    for (c, k) in scales.iter().enumerate() {
-        e.column_mut(c).scale_mut(*k);
-    }
-    let mut notes = Vec::new();
+    NestedFitter::new(lights, materials, m, opts)?.fit(m)
+}
 
-    let pairs = (opts.bounces == 2).then(|| {
-        if opts.second_bounce_pairs == 0 {
-            SecondBouncePairs::All
-        } else {
-            SecondBouncePairs::Sampled(sample_pairs(qn, opts.second_bounce_pairs, opts.seed))
+/// Fits of m = 1, 2, ... on one set of lights and materials, sharing the data preparation
+/// (light weighting, signals, PCA, pair factors) and, when nested, each m's T as a start of
+/// the next: what [`fit_basis`] runs for one m and `--m auto` walks upward.
+#[derive(Clone, Debug)]
+pub struct NestedFitter {
+    opts: FitOptions,
+    grid: sharp_spectra::Grid,
+    names: Vec<String>,
+    e: DMatrix<f64>,
+    s: DMatrix<f64>,
+    q: DMatrix<f64>,
+    factors: Option<(DMatrix<f64>, DMatrix<f64>)>,
+    spectral_weight: Option<Vec<f64>>,
+    singular_values: Vec<f64>,
+    rank: usize,
+    /// T and cost of the last nested fit, and its m.
+    prev: Option<(usize, DMatrix<f64>, f64)>,
+    chain_notes: Vec<String>,
+}
+
+impl NestedFitter {
+    /// Prepare fits of up to `m_max` vectors (validates the inputs and options; fails with
+    /// [`FitError::MAboveRank`] when `m_max` exceeds the rank of the colour signals).
+    pub fn new(
+        lights: &SpectrumSet,
+        materials: &SpectrumSet,
+        m_max: usize,
+        opts: &FitOptions,
+    ) -> Result<NestedFitter, FitError> {
+        validate(lights, materials, opts)?;
+        let grid = lights.grid;
+        let n = grid.len();
+        if m_max == 0 || m_max > n {
+            return Err(FitError::InvalidM { m: m_max, n });
         }
-    });
-    let spectral_weight = match opts.spectral_weighting {
-        SpectralWeighting::Uniform => None,
-        SpectralWeighting::Observer => Some(observer_weights(&grid)),
-    };
-    let mut signals = pca_signals(&e, &s, pairs.as_ref(), opts.two_bounce_weight);
-    if let Some(w) = &spectral_weight {
-        for (r, mut row) in signals.row_iter_mut().enumerate() {
-            row *= w[r].sqrt();
+        let p = lights.len();
+        let qn = materials.len();
+        let names: Vec<String> = lights.spectra.iter().map(|s| s.name.clone()).collect();
+        let mut e = DMatrix::from_fn(n, p, |r, c| lights.spectra[c].values[r]);
+        let s = DMatrix::from_fn(n, qn, |r, c| materials.spectra[c].values[r]);
+        let y_bar = luminance_weights(&grid);
+        let scales = light_scales(&e, &names, opts.light_weighting, &y_bar)?;
+        for (c, k) in scales.iter().enumerate() {
+            e.column_mut(c).scale_mut(*k);
         }
-    }
-    let (mut q, singular_values) = pca_basis(&signals, m)?;
-    if let Some(w) = &spectral_weight {
-        // the weighted PCA's subspace is spanned by diag(w)^-1/2 U; orthonormalise it so Q
-        // stays orthonormal (the projection every tool uses is Q^T)
-        for (r, mut row) in q.row_iter_mut().enumerate() {
-            row /= w[r].sqrt();
-        }
-        q = q.qr().q();
-        for mut col in q.column_iter_mut() {
-            let imax = col.iamax();
-            if col[imax] < 0.0 {
-                col.neg_mut();
+        let pairs = (opts.bounces == 2).then(|| {
+            if opts.second_bounce_pairs == 0 {
+                SecondBouncePairs::All
+            } else {
+                SecondBouncePairs::Sampled(sample_pairs(qn, opts.second_bounce_pairs, opts.seed))
+            }
+        });
+        let spectral_weight = match opts.spectral_weighting {
+            SpectralWeighting::Uniform => None,
+            SpectralWeighting::Observer => Some(observer_weights(&grid)),
+        };
+        let mut signals = pca_signals(&e, &s, pairs.as_ref(), opts.two_bounce_weight);
+        if let Some(w) = &spectral_weight {
+            for (r, mut row) in signals.row_iter_mut().enumerate() {
+                row *= w[r].sqrt();
             }
         }
+        let (mut q, singular_values) = pca_basis(&signals, m_max)?;
+        if let Some(w) = &spectral_weight {
+            // the weighted PCA's subspace is spanned by diag(w)^-1/2 U; orthonormalise it so
+            // Q stays orthonormal (the projection every tool uses is Q^T). Householder QR
+            // keeps the leading k columns of every prefix: the bases stay nested.
+            for (r, mut row) in q.row_iter_mut().enumerate() {
+                row /= w[r].sqrt();
+            }
+            q = q.qr().q();
+            for mut col in q.column_iter_mut() {
+                let imax = col.iamax();
+                if col[imax] < 0.0 {
+                    col.neg_mut();
+                }
+            }
+        }
+        let rank = signal_rank(&singular_values);
+        let factors = match (&pairs, opts.solver) {
+            (None, _) => None,
+            (Some(SecondBouncePairs::All), Solver::Direct) => {
+                if qn.saturating_mul(qn) > DIRECT_MAX_PAIRS {
+                    return Err(FitError::InvalidOption(format!(
+                        "the direct solver would enumerate {qn}^2 second-bounce pairs (limit {DIRECT_MAX_PAIRS}): set second_bounce_pairs or use the reduced solver, which handles all pairs exactly"
+                    )));
+                }
+                Some(pair_factors(
+                    &s,
+                    &SecondBouncePairs::Sampled(sample_pairs(qn, usize::MAX, 0)),
+                ))
+            }
+            (Some(pp), _) => Some(pair_factors(&s, pp)),
+        };
+        Ok(NestedFitter {
+            opts: opts.clone(),
+            grid,
+            names,
+            e,
+            s,
+            q,
+            factors,
+            spectral_weight,
+            singular_values,
+            rank,
+            prev: None,
+            chain_notes: Vec::new(),
+        })
     }
-    let rank = signal_rank(&singular_values);
 
-    let factors = match (&pairs, opts.solver) {
-        (None, _) => None,
-        (Some(SecondBouncePairs::All), Solver::Direct) => {
-            if qn.saturating_mul(qn) > DIRECT_MAX_PAIRS {
+    /// Largest m this fitter can fit (the `m_max` it was made with).
+    pub fn m_max(&self) -> usize {
+        self.q.ncols()
+    }
+
+    /// Numerical rank of the colour signals.
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+
+    fn data(&self, k: usize) -> (DMatrix<f64>, FitData<'_>) {
+        let qk = self.q.columns(0, k).into_owned();
+        let data = FitData {
+            q: &self.q,
+            lights: &self.e,
+            materials: &self.s,
+            pairs: self.factors.clone(),
+            two_bounce_weight: self.opts.two_bounce_weight,
+            max_cond: self.opts.max_cond,
+            spectral_weight: self.spectral_weight.clone(),
+        };
+        (qk, data)
+    }
+
+    /// One nested (or stand-alone) nonlinear solve at k: T, its evaluation, the starts and
+    /// the summary of the solve.
+    #[allow(clippy::type_complexity)]
+    fn solve_at(
+        &self,
+        k: usize,
+        nested_from: Option<&DMatrix<f64>>,
+    ) -> Result<(DMatrix<f64>, Evaluation, Vec<String>, usize), FitError> {
+        let opts = &self.opts;
+        let (qk, data) = self.data(k);
+        let data = FitData { q: &qk, ..data };
+        let objective = objective_for(&data, opts.solver);
+        let intervals = match (&opts.df_intervals, k == self.m_max()) {
+            (Some(iv), true) => iv.clone(),
+            _ => default_intervals(&self.grid, k),
+        };
+        let df = df_directions(&qk, &self.grid, &intervals)
+            .ok()
+            .and_then(|v| scale_columns(&objective, &v));
+        let mut starts = standard_starts(&objective, &qk, &self.names, df, opts);
+        if let Some(t) = nested_from.and_then(|t| embed_start(&objective, t, opts.max_cond)) {
+            starts.push((format!("nested from m = {}", k - 1), t));
+        }
+        if starts.is_empty() {
+            return Err(FitError::Numerical(
+                "no usable start for the sharpening solve",
+            ));
+        }
+        let (t, ev, i, iters, agree, finished) =
+            solve_from_starts(&objective, &starts, opts, nested_from.is_some())?;
+        let note = format!(
+            "best of {} starts{}: {} ({iters} Jacobians); {agree} of {finished} refined starts reached this minimum to 1e-6",
+            starts.len(),
+            if nested_from.is_some() {
+                format!(" (nested fits m = 1..{k})")
+            } else {
+                String::new()
+            },
+            starts[i].0,
+        );
+        Ok((t, ev, vec![note], starts.len()))
+    }
+
+    /// The fit at `m` (at most [`NestedFitter::m_max`]). Nested reduced and direct fits first
+    /// fit every smaller m not fitted yet; calls with increasing m reuse that work.
+    pub fn fit(&mut self, m: usize) -> Result<FitOutcome, FitError> {
+        let opts = self.opts.clone();
+        let n = self.grid.len();
+        if m == 0 || m > self.m_max() {
+            return Err(FitError::InvalidM { m, n });
+        }
+        let (p, qn) = (self.e.ncols(), self.s.ncols());
+        if opts.solver == Solver::Direct {
+            let rows = m * (p * qn + self.factors.as_ref().map_or(0, |(l, _)| p * l.ncols()));
+            if rows.saturating_mul(m * m) > DIRECT_MAX_JACOBIAN {
                 return Err(FitError::InvalidOption(format!(
-                    "the direct solver would enumerate {qn}^2 second-bounce pairs (limit {DIRECT_MAX_PAIRS}): set second_bounce_pairs or use the reduced solver, which handles all pairs exactly"
+                    "the direct solver would need a {rows} x {} Jacobian (limit {DIRECT_MAX_JACOBIAN} entries): use the reduced solver (same minimum) or fewer second-bounce pairs",
+                    m * m
                 )));
             }
-            Some(pair_factors(
-                &s,
-                &SecondBouncePairs::Sampled(sample_pairs(qn, usize::MAX, 0)),
-            ))
         }
-        (Some(pp), _) => Some(pair_factors(&s, pp)),
-    };
-    let data = FitData {
-        q: &q,
-        lights: &e,
-        materials: &s,
-        pairs: factors,
-        two_bounce_weight: opts.two_bounce_weight,
-        max_cond: opts.max_cond,
-        spectral_weight: spectral_weight.clone(),
-    };
-    if opts.solver == Solver::Direct {
-        let rows = m * (p * qn + data.pairs.as_ref().map_or(0, |(l, _)| p * l.ncols()));
-        if rows.saturating_mul(m * m) > DIRECT_MAX_JACOBIAN {
-            return Err(FitError::InvalidOption(format!(
-                "the direct solver would need a {rows} x {} Jacobian (limit {DIRECT_MAX_JACOBIAN} entries): use the reduced solver (same minimum) or fewer second-bounce pairs",
-                m * m
-            )));
-        }
-    }
-    let objective = match opts.solver {
-        Solver::Direct => direct_objective(&data),
-        _ => reduced_objective(&data),
-    };
-
-    let intervals = opts
-        .df_intervals
-        .clone()
-        .unwrap_or_else(|| default_intervals(&grid, m));
-    let df_start = df_directions(&q, &grid, &intervals).map(|v| scale_columns(&objective, &v));
-
-    let (t, eval, starts_tried) = match opts.solver {
-        Solver::DrewFinlayson => {
-            let t = df_start?.ok_or(FitError::Numerical(
-                "Drew-Finlayson directions are singular",
-            ))?;
-            let (eval, _) = objective
-                .evaluate(&t, false)
-                .ok_or(FitError::Numerical("Drew-Finlayson T is singular"))?;
-            (t, eval, 1)
-        }
-        Solver::ClosedForm => {
-            let mut best: Option<(DMatrix<f64>, Evaluation, usize)> = None;
-            for (i, block) in objective.one.iter().enumerate() {
-                let Some((t, exact)) = closed_form_one_light(&objective, block) else {
-                    continue;
+        let mut notes = Vec::new();
+        let (qk, data) = self.data(m);
+        let data = FitData { q: &qk, ..data };
+        let objective = objective_for(&data, opts.solver);
+        let (t, eval, starts_tried) = match opts.solver {
+            Solver::DrewFinlayson => {
+                let intervals = match (&opts.df_intervals, m == self.m_max()) {
+                    (Some(iv), true) => iv.clone(),
+                    _ => default_intervals(&self.grid, m),
                 };
-                if !exact {
+                let v = df_directions(&qk, &self.grid, &intervals)?;
+                let t = scale_columns(&objective, &v).ok_or(FitError::Numerical(
+                        "Drew-Finlayson directions are singular",
+                    ))?;
+                let (eval, _) = objective
+                    .evaluate(&t, false)
+                    .ok_or(FitError::Numerical("Drew-Finlayson T is singular"))?;
+                (t, eval, 1)
+            }
+            Solver::ClosedForm => {
+                let mut best: Option<(DMatrix<f64>, Evaluation, usize)> = None;
+                for (i, block) in objective.one.iter().enumerate() {
+                    let Some((t, exact)) = closed_form_one_light(&objective, block) else {
+                        continue;
+                    };
+                    if !exact {
+                        notes.push(format!(
+                            "closed form for '{}': complex eigenpair, real parts used (not exact)",
+                            self.names[i]
+                        ));
+                    }
+                    if let Some((ev, _)) = objective.evaluate(&t, false)
+                        && best.as_ref().is_none_or(|b| ev.total < b.1.total)
+                    {
+                        best = Some((t, ev, i));
+                    }
+                }
+                let (t, ev, i) =
+                    best.ok_or(FitError::Numerical("no light gave a closed-form solution"))?;
+                if p > 1 {
                     notes.push(format!(
-                        "closed form for '{}': complex eigenpair, real parts used (not exact)",
-                        names[i]
+                        "closed form of light '{}' (best of {p} per-light solutions on all lights)",
+                        self.names[i]
                     ));
                 }
-                if let Some((ev, _)) = objective.evaluate(&t, false)
-                    && best.as_ref().is_none_or(|b| ev.total < b.1.total)
-                {
-                    best = Some((t, ev, i));
-                }
+                (t, ev, p)
             }
-            let (t, ev, i) =
-                best.ok_or(FitError::Numerical("no light gave a closed-form solution"))?;
-            if p > 1 {
-                notes.push(format!(
-                    "closed form of light '{}' (best of {p} per-light solutions on all lights)",
-                    names[i]
-                ));
-            }
-            (t, ev, p)
-        }
-        Solver::Direct | Solver::Reduced => {
-            let mut starts: Vec<(String, DMatrix<f64>)> = Vec::new();
-            for (i, block) in objective.one.iter().enumerate() {
-                if let Some((t, _)) = closed_form_one_light(&objective, block) {
-                    starts.push((format!("closed form ({})", names[i]), t));
-                }
-            }
-            if p > 1
-                && let Some(t) = mean_k_start(&objective)
-            {
-                starts.push(("mean-K eigenvectors".into(), t));
-            }
-            if let Ok(Some(t)) = df_start {
-                starts.push(("Drew-Finlayson".into(), t));
-            }
-            if let Some(t) = scale_columns(&objective, &box_directions(&q, &equal_bands(n, m))) {
-                starts.push(("equal bands".into(), t));
-            }
-            for (k, v) in random_directions(&q, opts.random_starts, opts.seed)
-                .into_iter()
-                .enumerate()
-            {
-                if let Some(t) = scale_columns(&objective, &v) {
-                    starts.push((format!("random bands #{k}"), t));
-                }
-            }
-            if starts.is_empty() {
-                return Err(FitError::Numerical(
-                    "no usable start for the sharpening solve",
-                ));
-            }
-            let ropts = LmOptions {
-                patience: opts.lm_patience,
-                ..LmOptions::default()
-            };
-            let profile = std::env::var_os("SHARP_FIT_PROFILE").is_some();
-            let results: Vec<Option<(DMatrix<f64>, Evaluation, u64)>> = starts
-                .par_iter()
-                .map(|(name, t0)| {
-                    let clock = std::time::Instant::now();
-                    let r = refine(&objective, t0, &ropts);
-                    if profile {
-                        eprintln!(
-                            "profile m={m} start '{name}': {:.3} s, {:?} Jacobians, cost {:?}",
-                            clock.elapsed().as_secs_f64(),
-                            r.as_ref().map(|x| x.2),
-                            r.as_ref().map(|x| x.1.total)
-                        );
+            Solver::Direct | Solver::Reduced => {
+                let result = if opts.nested {
+                    // restart the chain if m is below what was already fitted
+                    if self.prev.as_ref().is_some_and(|(k, _, _)| *k >= m) {
+                        self.prev = None;
+                        self.chain_notes.clear();
                     }
-                    r
-                })
-                .collect();
-            let mut best: Option<(usize, DMatrix<f64>, Evaluation, u64)> = None;
-            let totals: Vec<f64> = results.iter().flatten().map(|r| r.1.total).collect();
-            for (i, r) in results.into_iter().enumerate() {
-                if let Some((t, ev, it)) = r
-                    && best.as_ref().is_none_or(|b| ev.total < b.2.total)
-                {
-                    best = Some((i, t, ev, it));
+                    let first = self.prev.as_ref().map_or(1, |(k, _, _)| k + 1);
+                    let mut last = None;
+                    for k in first..=m {
+                        let from = self.prev.as_ref().map(|(_, t, _)| t.clone());
+                        let (t, ev, solve_notes, count) = self.solve_at(k, from.as_ref())?;
+                        if let Some((_, _, prev_cost)) = &self.prev
+                            && ev.total > prev_cost * (1.0 + 1e-12)
+                        {
+                            self.chain_notes.push(format!(
+                                "m = {k}: cost {:.6e} above m = {} ({prev_cost:.6e})",
+                                ev.total,
+                                k - 1
+                            ));
+                        }
+                        self.prev = Some((k, t.clone(), ev.total));
+                        last = Some((t, ev, solve_notes, count));
+                    }
+                    notes.extend(self.chain_notes.iter().cloned());
+                    last.ok_or(FitError::Numerical("empty nested chain"))?
+                } else {
+                    self.solve_at(m, None)?
+                };
+                let (t, ev, solve_notes, count) = result;
+                notes.extend(solve_notes);
+                if ev.cond > opts.max_cond * 1.05 {
+                    return Err(FitError::IllConditioned {
+                        cond: ev.cond,
+                        max_cond: opts.max_cond,
+                    });
                 }
+                (t, ev, count)
             }
-            let (i, t, ev, iters) = best.ok_or(FitError::Numerical("every start diverged"))?;
-            let agree = totals
-                .iter()
-                .filter(|&&c| c <= ev.total * (1.0 + 1e-6))
-                .count();
+        };
+        if eval.penalty > 0.0 {
             notes.push(format!(
-                "best of {} starts: {} ({iters} Jacobians); {agree} of {} starts reached this minimum to 1e-6",
-                starts.len(),
-                starts[i].0,
-                totals.len()
+                "cond(T) = {:.2} at the bound {}: conditioning penalty {:.3e} active",
+                eval.cond, opts.max_cond, eval.penalty
             ));
-            if ev.cond > opts.max_cond * 1.05 {
-                return Err(FitError::IllConditioned {
-                    cond: ev.cond,
-                    max_cond: opts.max_cond,
-                });
-            }
-            (t, ev, starts.len())
         }
-    };
-    if eval.penalty > 0.0 {
-        notes.push(format!(
-            "cond(T) = {:.2} at the bound {}: conditioning penalty {:.3e} active",
-            eval.cond, opts.max_cond, eval.penalty
-        ));
+        if eval.cond > opts.max_cond
+            && matches!(opts.solver, Solver::ClosedForm | Solver::DrewFinlayson)
+        {
+            notes.push(format!(
+                "cond(T) = {:.3e} exceeds max_cond = {} ({} is not regularised)",
+                eval.cond, opts.max_cond, opts.solver
+            ));
+        }
+        let t = order_columns(&qk, &t);
+        let basis = make_basis(self.grid, qk, t).ok_or(FitError::Numerical("T is singular"))?;
+        Ok(FitOutcome {
+            basis,
+            cond_t: eval.cond,
+            cost: eval.total,
+            cost_one_bounce: eval.one_bounce,
+            cost_two_bounce: eval.two_bounce,
+            solver: opts.solver,
+            starts_tried,
+            singular_values: self.singular_values.clone(),
+            rank: self.rank,
+            notes,
+        })
     }
-    if eval.cond > opts.max_cond
-        && matches!(opts.solver, Solver::ClosedForm | Solver::DrewFinlayson)
+}
+
+/// The starts of the nonlinear solve at one m: per-light closed forms, mean-K, Drew-Finlayson,
+/// equal bands and seeded random bands (all least-squares scaled).
+fn standard_starts(
+    objective: &Objective,
+    q: &DMatrix<f64>,
+    names: &[String],
+    df: Option<DMatrix<f64>>,
+    opts: &FitOptions,
+) -> Vec<(String, DMatrix<f64>)> {
+    let (n, m) = q.shape();
+    let mut starts: Vec<(String, DMatrix<f64>)> = Vec::new();
+    for (i, block) in objective.one.iter().enumerate() {
+        if let Some((t, _)) = closed_form_one_light(objective, block) {
+            starts.push((format!("closed form ({})", names[i]), t));
+        }
+    }
+    if objective.one.len() > 1
+        && let Some(t) = mean_k_start(objective)
     {
-        notes.push(format!(
-            "cond(T) = {:.3e} exceeds max_cond = {} ({} is not regularised)",
-            eval.cond, opts.max_cond, opts.solver
-        ));
+        starts.push(("mean-K eigenvectors".into(), t));
     }
-    let t = order_columns(&q, &t);
-    let basis = make_basis(grid, q, t).ok_or(FitError::Numerical("T is singular"))?;
-    Ok(FitOutcome {
-        basis,
-        cond_t: eval.cond,
-        cost: eval.total,
-        cost_one_bounce: eval.one_bounce,
-        cost_two_bounce: eval.two_bounce,
-        solver: opts.solver,
-        starts_tried,
-        singular_values,
-        rank,
-        notes,
-    })
+    if let Some(t) = df {
+        starts.push(("Drew-Finlayson".into(), t));
+    }
+    if let Some(t) = scale_columns(objective, &box_directions(q, &equal_bands(n, m))) {
+        starts.push(("equal bands".into(), t));
+    }
+    for (k, v) in random_directions(q, opts.random_starts, opts.seed)
+        .into_iter()
+        .enumerate()
+    {
+        if let Some(t) = scale_columns(objective, &v) {
+            starts.push((format!("random bands #{k}"), t));
+        }
+    }
+    starts
+}
+
+/// The (m - 1)-vector fit `prev` embedded into m vectors: `T = diag(T_prev, t)`, the new
+/// sharp vector being the new PCA vector scaled by t. As `|t|` grows the new coefficient
+/// vanishes and the cost tends to the m - 1 cost (the cost is measured on full spectra); a
+/// finite t usually improves on it. t is the best of a log-spaced grid over the range that
+/// keeps cond(T) within `max(cond(T_prev), max_cond)`, both signs.
+fn embed_start(objective: &Objective, prev: &DMatrix<f64>, max_cond: f64) -> Option<DMatrix<f64>> {
+    let k = prev.nrows();
+    let m = k + 1;
+    if objective.m != m {
+        return None;
+    }
+    let sv = prev.clone().svd(false, false).singular_values;
+    let (smax, smin) = (sv.max(), sv.min());
+    if !(smin > 0.0) {
+        return None;
+    }
+    let bound = (smax / smin).max(max_cond);
+    let (lo, hi) = ((smax / bound).ln(), (smin * bound).ln());
+    let mut t = DMatrix::<f64>::zeros(m, m);
+    t.view_mut((0, 0), (k, k)).copy_from(prev);
+    let mut best: Option<(f64, DMatrix<f64>)> = None;
+    const STEPS: usize = 24;
+    for sign in [1.0, -1.0] {
+        for i in 0..=STEPS {
+            let x = lo + (hi - lo) * i as f64 / STEPS as f64;
+            t[(k, k)] = sign * x.exp();
+            if let Some((e, _)) = objective.evaluate(&t, false)
+                && best.as_ref().is_none_or(|b| e.total < b.0)
+            {
+                best = Some((e.total, t.clone()));
+            }
+        }
+    }
+    best.map(|b| b.1)
+}
+
+/// One solve at one m: every start refined for `screen_jacobians` Jacobians, then the best
+/// `keep_starts` (and the nested start, the last one, when `nested`) refined to convergence.
+/// Returns (T, evaluation, index of the winning start, its Jacobians, how many refined
+/// results reached the minimum to 1e-6, how many were refined to the end).
+#[allow(clippy::type_complexity)]
+fn solve_from_starts(
+    objective: &Objective,
+    starts: &[(String, DMatrix<f64>)],
+    opts: &FitOptions,
+    nested: bool,
+) -> Result<(DMatrix<f64>, Evaluation, usize, u64, usize, usize), FitError> {
+    let m = objective.m;
+    let full = LmOptions {
+        patience: opts.lm_patience,
+        ..LmOptions::default()
+    };
+    let profile = std::env::var_os("SHARP_FIT_PROFILE").is_some();
+    let run = |t0: &DMatrix<f64>, o: &LmOptions, name: &str| {
+        let clock = std::time::Instant::now();
+        let r = refine(objective, t0, o);
+        if profile {
+            eprintln!(
+                "profile m={m} start '{name}': {:.3} s, {:?} Jacobians, cost {:?}",
+                clock.elapsed().as_secs_f64(),
+                r.as_ref().map(|x| x.2),
+                r.as_ref().map(|x| x.1.total)
+            );
+        }
+        r
+    };
+    let screen = opts.screen_jacobians > 0 && starts.len() > opts.keep_starts.max(1);
+    // (start index, T, evaluation, Jacobians so far)
+    let mut finalists: Vec<(usize, DMatrix<f64>, Evaluation, u64)> = Vec::new();
+    if screen {
+        let short = LmOptions {
+            max_jacobians: Some(opts.screen_jacobians),
+            ..full
+        };
+        let screened: Vec<Option<(DMatrix<f64>, Evaluation, u64)>> = starts
+            .par_iter()
+            .map(|(name, t0)| run(t0, &short, name))
+            .collect();
+        let mut order: Vec<(usize, f64)> = screened
+            .iter()
+            .enumerate()
+            .filter_map(|(i, r)| r.as_ref().map(|r| (i, r.1.total)))
+            .collect();
+        order.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        let mut keep: Vec<usize> = order
+            .iter()
+            .take(opts.keep_starts.max(1))
+            .map(|x| x.0)
+            .collect();
+        let last = starts.len() - 1;
+        if nested && !keep.contains(&last) && screened[last].is_some() {
+            keep.push(last);
+        }
+        for i in keep {
+            let (t, e, j) = screened[i].clone().expect("kept starts were refined");
+            finalists.push((i, t, e, j));
+        }
+    } else {
+        for (i, (_, t0)) in starts.iter().enumerate() {
+            finalists.push((i, t0.clone(), Evaluation::default(), 0));
+        }
+    }
+    let refined: Vec<Option<(usize, DMatrix<f64>, Evaluation, u64)>> = finalists
+        .par_iter()
+        .map(|(i, t0, _, j0)| run(t0, &full, &starts[*i].0).map(|(t, e, j)| (*i, t, e, j + j0)))
+        .collect();
+    let done: Vec<_> = refined.into_iter().flatten().collect();
+    let best = done
+        .iter()
+        .min_by(|a, b| a.2.total.total_cmp(&b.2.total).then(a.0.cmp(&b.0)))
+        .cloned()
+        .ok_or(FitError::Numerical("every start diverged"))?;
+    let agree = done
+        .iter()
+        .filter(|r| r.2.total <= best.2.total * (1.0 + 1e-6))
+        .count();
+    Ok((best.1, best.2, best.0, best.3, agree, done.len()))
 }
 
 /// The objective [`fit_basis`] minimises, for given Q (exposed for tests and benchmarks).

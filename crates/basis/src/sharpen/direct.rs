@@ -35,6 +35,7 @@ pub fn direct_objective(data: &FitData) -> Objective {
             });
         }
     }
+    let (e1, e2) = data.full_energies();
     Objective::new(
         q.ncols(),
         one,
@@ -43,6 +44,7 @@ pub fn direct_objective(data: &FitData) -> Objective {
         data.max_cond,
         metric,
     )
+    .with_full_energy(e1, e2)
 }
 
 /// `diag(e) x` for spectra stored as columns.

@@ -42,6 +42,31 @@ pub struct FitData<'a> {
 }
 
 impl FitData<'_> {
+    /// `(sum_ij ||E_i o S_j||_w^2, sum_i,pairs ||E_i o S_j o S_k||_w^2)`: the energy of the
+    /// full one- and second-bounce signals under the spectral weight (the second is 0 without
+    /// pairs). The pair factors reproduce sums of squares over all pairs exactly.
+    pub fn full_energies(&self) -> (f64, f64) {
+        let n = self.q.nrows();
+        let w = |i: usize| self.spectral_weight.as_ref().map_or(1.0, |w| w[i]);
+        let mut e1 = 0.0;
+        let mut e2 = 0.0;
+        for i in 0..n {
+            let light2: f64 = self.lights.row(i).iter().map(|x| x * x).sum();
+            let mat2: f64 = self.materials.row(i).iter().map(|x| x * x).sum();
+            e1 += w(i) * light2 * mat2;
+            if let Some((l, r)) = &self.pairs {
+                let pair2: f64 = l
+                    .row(i)
+                    .iter()
+                    .zip(r.row(i).iter())
+                    .map(|(a, b)| (a * b) * (a * b))
+                    .sum();
+                e2 += w(i) * light2 * pair2;
+            }
+        }
+        (e1, e2)
+    }
+
     /// The matrix whose transpose maps a product signal to its target coefficients
     /// (`Q`, or `diag(w) Q G^-1` with a spectral weight), and the metric H.
     pub fn target_map(&self) -> (DMatrix<f64>, Option<DMatrix<f64>>) {

@@ -91,10 +91,15 @@ pub struct Objective {
     /// Metric factor H (m x m): residuals are measured as `H r`. `None` = identity (plain
     /// spectral least squares); see [`crate::sharpen::FitData::spectral_weight`].
     pub metric: Option<DMatrix<f64>>,
+    /// Relative one-bounce energy outside the basis (a constant added to the one-bounce
+    /// cost; 0 unless [`Objective::with_full_energy`] set it).
+    pub one_offset: f64,
+    /// Relative second-bounce energy outside the basis (as `one_offset`).
+    pub two_offset: f64,
 }
 
 /// The parts of the objective at one T.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Evaluation {
     /// Relative one-bounce residual energy.
     pub one_bounce: f64,
@@ -134,7 +139,40 @@ impl Objective {
             max_cond,
             cond_penalty: DEFAULT_COND_PENALTY,
             metric,
+            one_offset: 0.0,
+            two_offset: 0.0,
         }
+    }
+
+    /// Measure each bounce relative to the energy of the *full* signals (`e1`, `e2`:
+    /// `sum ||E o S||_w^2` over every one-bounce and second-bounce signal), and add the
+    /// energy the basis cannot hold (`||(I - Q Q^T) (E o S)||_w^2`, a constant in T), so that
+    /// the cost is the relative error of the reconstructed spectra themselves:
+    /// `sum ||Q T (u o v) - E o S||_w^2 / sum ||E o S||_w^2` (by Pythagoras, the in-basis
+    /// residual and the out-of-basis remainder are w-orthogonal). This cost is comparable
+    /// across m, which the nested fit of [`crate::fit`] needs: its targets do not change
+    /// with the basis.
+    pub fn with_full_energy(mut self, e1: f64, e2: f64) -> Objective {
+        let energy = |x: &DMatrix<f64>| match &self.metric {
+            Some(h) => (h * x).norm_squared(),
+            None => x.norm_squared(),
+        };
+        let p1: f64 = self.one.iter().map(|b| energy(&b.targets)).sum();
+        let p2: f64 = self.two.iter().map(|b| energy(&b.targets)).sum();
+        if e1 > 0.0 {
+            self.one_scale = 1.0 / e1;
+            self.one_offset = ((e1 - p1) / e1).max(0.0);
+        }
+        if e2 > 0.0 && !self.two.is_empty() {
+            self.two_scale = 1.0 / e2;
+            self.two_offset = ((e2 - p2) / e2).max(0.0);
+        }
+        self
+    }
+
+    /// The constant part of the cost: `one_offset + w2 two_offset`.
+    pub fn offset(&self) -> f64 {
+        self.one_offset + self.two_bounce_weight * self.two_offset
     }
 
     /// `(H^T H r, ||H r||^2)`: with a metric the gradient formulas hold with `r` replaced
@@ -213,17 +251,14 @@ impl Objective {
                     }
                 }
                 PairInputs::Compressed { ys } => {
-                    let py: Vec<DMatrix<f64>> = ys.iter().map(|y| &p * y).collect();
-                    let mut h = DMatrix::<f64>::zeros(m, ys.len());
-                    for (k, pyk) in py.iter().enumerate() {
-                        for g in 0..m {
-                            h[(g, k)] = pyk.row(g).dot(&p.row(g));
-                        }
-                    }
+                    let c = p_times_stack(&p, ys);
+                    let h = sandwich_diagonals(&p, &c);
                     let w = scale_rows(&h, &u);
                     let (r, e) = self.measured(t * &w - &block.targets);
                     two_energy += e;
                     if want_gradient {
+                        let py: Vec<DMatrix<f64>> =
+                            (0..ys.len()).map(|k| c.columns(k * m, m).into_owned()).collect();
                         let z = t.tr_mul(&r);
                         let s = row_sums(&z.component_mul(&h));
                         let zu = scale_rows(&z, &u);
@@ -244,8 +279,8 @@ impl Objective {
         } else {
             0.0
         };
-        let one_bounce = one_energy * self.one_scale;
-        let two_bounce = two_energy * self.two_scale;
+        let one_bounce = one_energy * self.one_scale + self.one_offset;
+        let two_bounce = two_energy * self.two_scale + self.two_offset;
         let total = one_bounce + self.two_bounce_weight * two_bounce + penalty;
         if !total.is_finite() {
             return None;
@@ -283,14 +318,15 @@ impl Objective {
     pub fn residual_count(&self) -> usize {
         let one: usize = self.one.iter().map(|b| b.targets.ncols()).sum();
         let two: usize = self.two.iter().map(|b| b.targets.ncols()).sum();
-        self.m * (one + two) + 1
+        self.m * (one + two) + 2
     }
 
     /// The objective as a least-squares problem: a residual vector whose squared norm is
     /// `evaluate(t).total`, and (when asked) its Jacobian with respect to T flattened
     /// column-major (`T[(a, b)]` is parameter `a + b m`). Rows: every residual of every
     /// one-bounce block, scaled by `sqrt(one_scale)`, then every second-bounce residual scaled
-    /// by `sqrt(w2 two_scale)`, then `sqrt(rho) max(0, ln(cond / max_cond))`.
+    /// by `sqrt(w2 two_scale)`, then `sqrt(rho) max(0, ln(cond / max_cond))`, then the
+    /// constant `sqrt(offset)` (energy outside the basis, zero Jacobian).
     ///
     /// Column (a, b) of one residual's Jacobian (derivatives of `dP = -P dT P`):
     /// one bounce `e_a w_b - A[:, a] u_b - B[:, a] v_b` with `A = T diag(v) P`,
@@ -458,6 +494,7 @@ impl Objective {
         }
         let excess = (smax / smin / self.max_cond).ln();
         let sr = self.cond_penalty.sqrt();
+        res[row + 1] = self.offset().sqrt();
         if excess > 0.0 {
             res[row] = sr * excess;
             if let Some(j) = jac.as_mut() {
@@ -494,6 +531,46 @@ impl Objective {
     }
 }
 
+/// `[P Y_1, ..., P Y_K]` (m x mK) by one GEMM.
+fn p_times_stack(p: &DMatrix<f64>, ys: &[DMatrix<f64>]) -> DMatrix<f64> {
+    let m = p.nrows();
+    let mut stack = DMatrix::<f64>::zeros(m, m * ys.len());
+    for (k, y) in ys.iter().enumerate() {
+        stack.columns_mut(k * m, m).copy_from(y);
+    }
+    p * stack
+}
+
+/// `[P Y_1 P^T, ..., P Y_K P^T]` (m x mK) by two GEMMs, from `C = [P Y_1, ...]`: since each
+/// Y is symmetric, `P Y P^T = P (P Y)^T`.
+fn sandwich_stack(p: &DMatrix<f64>, c: &DMatrix<f64>) -> DMatrix<f64> {
+    let m = p.nrows();
+    let count = c.ncols() / m.max(1);
+    let mut ct = DMatrix::<f64>::zeros(m, c.ncols());
+    for k in 0..count {
+        ct.columns_mut(k * m, m)
+            .copy_from(&c.columns(k * m, m).transpose());
+    }
+    p * ct
+}
+
+/// `diag(P Y_k P^T)` for every k, from `C = [P Y_1, ...]`: `h_k[g] = sum_q C_k[g, q] P[g, q]`.
+fn sandwich_diagonals(p: &DMatrix<f64>, c: &DMatrix<f64>) -> DMatrix<f64> {
+    let m = p.nrows();
+    let count = c.ncols() / m.max(1);
+    let mut h = DMatrix::<f64>::zeros(m, count);
+    for k in 0..count {
+        for q in 0..m {
+            let cq = c.column(k * m + q);
+            let pq = p.column(q);
+            for g in 0..m {
+                h[(g, k)] += cq[g] * pq[g];
+            }
+        }
+    }
+    h
+}
+
 /// `out = T diag(d) P` (m x m, loops).
 fn t_diag_p(t: &DMatrix<f64>, d: &[f64], p: &DMatrix<f64>, out: &mut DMatrix<f64>) {
     let m = t.nrows();
@@ -520,6 +597,18 @@ fn small_mul(a: &DMatrix<f64>, b: &DMatrix<f64>, out: &mut DMatrix<f64>) {
             for g in 0..m {
                 out[(g, c)] += a[(g, k)] * z;
             }
+        }
+    }
+}
+
+/// `out = A x` for a small square A (loops, no allocation).
+fn mul_vec_into(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
+    let m = a.nrows();
+    out.iter_mut().for_each(|o| *o = 0.0);
+    let s = a.as_slice();
+    for (k, &z) in x.iter().enumerate() {
+        for (o, av) in out.iter_mut().zip(&s[k * m..(k + 1) * m]) {
+            *o += av * z;
         }
     }
 }
@@ -634,17 +723,16 @@ impl Objective {
         let mut col = 0;
         let mut bk = vec![0.0; mm];
         // one residual column: scale s = sqrt(weight); writes vec(B) and the gradient
+        let mut hr = vec![0.0; m];
+        let mut zr = vec![0.0; m];
         let mut emit = |bk: &[f64], r: &[f64], weight: f64, col: &mut usize| -> f64 {
-            let hr: Vec<f64> = match &hth {
-                Some(g) => small_mul_vec(g, r),
-                None => r.to_vec(),
-            };
-            // T^T (H^T H r)
-            let zr = small_mul_vec(&vt, &hr);
-            let energy: f64 = match &self.metric {
-                Some(h) => small_mul_vec(h, r).iter().map(|x| x * x).sum(),
-                None => r.iter().map(|x| x * x).sum(),
-            };
+            match &hth {
+                Some(g) => mul_vec_into(g, r, &mut hr),
+                None => hr.copy_from_slice(r),
+            }
+            // T^T (H^T H r), and ||H r||^2 = r . H^T H r
+            mul_vec_into(&vt, &hr, &mut zr);
+            let energy: f64 = r.iter().zip(&hr).map(|(a, b)| a * b).sum();
             let s = weight.sqrt();
             let out = &mut bmat.as_mut_slice()[*col * mm..(*col + 1) * mm];
             for (o, b) in out.iter_mut().zip(bk) {
@@ -676,27 +764,14 @@ impl Objective {
             }
         }
         let w2 = self.two_scale * self.two_bounce_weight;
-        let mut c_mat = DMatrix::<f64>::zeros(m, m);
         let mut mk = DMatrix::<f64>::zeros(m, m);
         for block in &self.two {
             let u = small_mul_vec(&p, block.light.as_slice());
             match &block.inputs {
                 PairInputs::Compressed { ys } => {
-                    for (k, y) in ys.iter().enumerate() {
-                        small_mul(&p, y, &mut c_mat);
-                        // M = (P Y) P^T
-                        let (cs, ps, ms) = (c_mat.as_slice(), p.as_slice(), mk.as_mut_slice());
-                        ms.iter_mut().for_each(|x| *x = 0.0);
-                        for q in 0..m {
-                            let cq = &cs[q * m..(q + 1) * m];
-                            for cc in 0..m {
-                                let z = ps[cc + q * m];
-                                let out = &mut ms[cc * m..(cc + 1) * m];
-                                for (o, c) in out.iter_mut().zip(cq) {
-                                    *o += c * z;
-                                }
-                            }
-                        }
+                    let all_m = sandwich_stack(&p, &p_times_stack(&p, ys));
+                    for k in 0..ys.len() {
+                        mk.copy_from(&all_m.columns(k * m, m));
                         let h: Vec<f64> = (0..m).map(|g| mk[(g, g)]).collect();
                         let w: Vec<f64> = (0..m).map(|g| u[g] * h[g]).collect();
                         let r = residual(t, &w, block.targets.column(k).as_slice());
@@ -768,6 +843,7 @@ impl Objective {
                 }
             }
         }
+        cost += self.offset();
         if !cost.is_finite() || jtr.iter().any(|x| !x.is_finite()) {
             return None;
         }

@@ -61,7 +61,8 @@ pub fn reduced_objective(data: &FitData) -> Objective {
             });
         }
     }
-    Objective::new(m, one, two, data.two_bounce_weight, data.max_cond, metric)
+    let (e1, e2) = data.full_energies();
+    Objective::new(m, one, two, data.two_bounce_weight, data.max_cond, metric).with_full_energy(e1, e2)
 }
 
 fn stack(top: &DMatrix<f64>, bottom: &DMatrix<f64>) -> DMatrix<f64> {

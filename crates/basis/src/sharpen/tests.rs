@@ -311,7 +311,7 @@ fn closed_form_reaches_the_least_squares_bound_and_nothing_beats_it() {
     let st = setup(6, 120, &[2], None);
     let obj = reduced_objective(&data(&st, 1e9));
     let block = &obj.one[0];
-    let bound = least_squares_bound(block).unwrap() * obj.one_scale;
+    let bound = least_squares_bound(block).unwrap() * obj.one_scale + obj.one_offset;
     let (t, exact) = closed_form_one_light(&obj, block).unwrap();
     assert!(
         exact,
