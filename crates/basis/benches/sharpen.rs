@@ -4,8 +4,13 @@
 //!   bands, least-squares scaled) on D65 + A + F2 x Munsell 1269, one bounce, m = 4..9; the
 //!   reduced objective includes building its compressed blocks. The ratio direct / reduced
 //!   is the speed-up of the reduction.
+//!   `solve/dense/m` is the same solve with the previous explicit-Jacobian LM
+//!   ([`refine_dense`]) on the reduced objective: the ratio dense / reduced is the speed-up of
+//!   the relative-step normal equations.
 //! - `fit/munsell1269_d65_a_f2_two_bounces_m8`: the whole default `fit_basis` (PCA with all
 //!   second-bounce pairs, reduced objective, every start).
+//! - `fit_vs_m/m`: the whole default `fit_basis` (nested m = 1..m, two bounces, all pairs)
+//!   on D65 + A + F2 x Munsell 1269 for m = 4..12: the scaling with m (docs/SCALING.md).
 //!
 //! `cargo bench -p sharp-basis --bench sharpen`
 
@@ -13,7 +18,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::DMatrix;
 use sharp_basis::fit::objective_for;
 use sharp_basis::sharpen::FitData;
-use sharp_basis::sharpen::refine::{LmOptions, refine};
+use sharp_basis::sharpen::refine::{LmOptions, refine, refine_dense};
 use sharp_basis::sharpen::starts::{box_directions, equal_bands, scale_columns};
 use sharp_basis::signals::pca_signals;
 use sharp_basis::{FitOptions, Solver, fit_basis, pca_basis};
@@ -69,6 +74,12 @@ fn solve(c: &mut Criterion) {
                 })
             });
         }
+        group.bench_with_input(BenchmarkId::new("dense", m), &m, |b, _| {
+            b.iter(|| {
+                let obj = objective_for(&data, Solver::Reduced);
+                black_box(refine_dense(&obj, &start, &opts).unwrap().1.total)
+            })
+        });
     }
     group.finish();
 }
@@ -89,5 +100,32 @@ fn whole_fit(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, solve, whole_fit);
+fn fit_vs_m(c: &mut Criterion) {
+    let grid = Grid::default();
+    let lights = SpectrumSet {
+        grid,
+        kind: SpectrumKind::Illuminant,
+        spectra: ["D65", "A", "F2"]
+            .iter()
+            .map(|n| library::illuminant(n, &grid).expect("bundled light"))
+            .collect(),
+    };
+    let materials = library::reflectances("munsell1269", &grid).expect("bundled Munsell");
+    let mut group = c.benchmark_group("fit_vs_m");
+    group.sample_size(10);
+    for m in [4, 6, 8, 10, 12] {
+        group.bench_with_input(BenchmarkId::from_parameter(m), &m, |b, &m| {
+            b.iter(|| {
+                black_box(
+                    fit_basis(&lights, &materials, m, &FitOptions::default())
+                        .unwrap()
+                        .cost,
+                )
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, solve, whole_fit, fit_vs_m);
 criterion_main!(benches);

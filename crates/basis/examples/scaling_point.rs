@@ -11,7 +11,7 @@
 //!   the only step that touches every material;
 //! - `signals`: building the compact PCA signal matrix (one and second bounces);
 //! - `pca_svd`: the SVD of that matrix;
-//! - `solve`: the rest of `fit_basis` (objective, starts, L-BFGS);
+//! - `solve`: the rest of `fit_basis` (nested objectives, starts, Levenberg-Marquardt);
 //! - `evaluate`: CIEDE2000 of every light x material and 20,000 two-bounce pairs, beside the
 //!   RGB and PCA baselines (what `sharp fit` reports).
 

@@ -1,14 +1,16 @@
 //! `--m auto`: the smallest m whose sharp basis meets a colour-difference target.
 //!
-//! Tries m = 3, 4, ... up to 12 (never above the numerical rank of the colour signals, where
+//! Walks m upward with one [`NestedFitter`] (each m's fit also starts from the previous
+//! one, so the fit's own cost never rises with m). Tries m = 3, 4, ... up to 12 (never above the numerical rank of the colour signals, where
 //! the basis would have nothing left to describe), fits a basis at each m with the same
 //! options, evaluates it, and stops at the first m whose one- and two-bounce p99 dE00 under
 //! every light are at most the target. When none does, it keeps the m with the lowest worst
 //! p99 and says by how much that misses.
 
 use crate::evaluate::{EvalError, EvalOptions, evaluate, worst_p99};
+use crate::fit::NestedFitter;
 use crate::report::{AutoMReport, LightErrors};
-use crate::{FitError, FitOptions, FitOutcome, fit_basis};
+use crate::{FitError, FitOptions, FitOutcome};
 use sharp_colour::Observer;
 use sharp_spectra::SpectrumSet;
 
@@ -110,8 +112,33 @@ pub fn auto_m(
     let mut rank_stop: Option<usize> = None;
     let mut refused: Vec<String> = Vec::new();
     let mut m = auto.m_min;
+    // One fitter for the whole walk: with nested fits (the default) each m starts from the
+    // previous one, so the fit's cost never rises as m grows, and no m is fitted twice.
+    let mut fitter: Option<NestedFitter> = None;
     while m <= auto.m_max {
-        let outcome = match fit_basis(lights, materials, m, fit) {
+        let attempt = match fitter.as_mut() {
+            Some(f) if m <= f.m_max() => f.fit(m),
+            _ => match NestedFitter::new(lights, materials, auto.m_max.max(m), fit) {
+                Ok(mut f) => {
+                    let r = f.fit(m);
+                    fitter = Some(f);
+                    r
+                }
+                // the range reaches above the rank: fit up to the rank (or fail at this m)
+                Err(FitError::MAboveRank { rank, .. }) if rank >= m => {
+                    match NestedFitter::new(lights, materials, rank, fit) {
+                        Ok(mut f) => {
+                            let r = f.fit(m);
+                            fitter = Some(f);
+                            r
+                        }
+                        Err(e) => Err(e),
+                    }
+                }
+                Err(e) => Err(e),
+            },
+        };
+        let outcome = match attempt {
             Ok(o) => o,
             Err(FitError::MAboveRank { rank, .. }) => {
                 // Signals too few for the whole range: try m = rank itself once, then stop.

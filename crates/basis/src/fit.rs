@@ -13,6 +13,7 @@ use crate::sharpen::closed_form::{closed_form_one_light, mean_k_start};
 use crate::sharpen::direct::direct_objective;
 use crate::sharpen::drew_finlayson::{default_intervals, df_directions};
 use crate::sharpen::objective::{Evaluation, Objective};
+use crate::sharpen::perceptual::perceptual_objective;
 use crate::sharpen::reduced::reduced_objective;
 use crate::sharpen::refine::{LmOptions, refine};
 use crate::sharpen::starts::{box_directions, equal_bands, random_directions, scale_columns};
@@ -30,9 +31,11 @@ use std::str::FromStr;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Solver {
-    /// L-BFGS on the residual of every light x material pair (verification, small sets).
+    /// Levenberg-Marquardt on the residual of every light x material pair (verification,
+    /// small sets).
     Direct,
-    /// L-BFGS on the exactly equivalent compressed residual (the default; fast).
+    /// Levenberg-Marquardt on the exactly equivalent compressed residual (the default;
+    /// fast).
     #[default]
     Reduced,
     /// The closed-form one-light solution (eigendecomposition of the least-squares K); with
@@ -91,6 +94,23 @@ pub enum SpectralWeighting {
     Observer,
 }
 
+/// What the sharpening objective measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FitObjective {
+    /// Relative spectral error energy (observer-weighted by default), in the exact reduced
+    /// form: every light x material and every second-bounce pair, compressed.
+    #[default]
+    Spectral,
+    /// Linearised CIE colour difference: each signal's spectral residual is mapped by the
+    /// Jacobian of XYZ -> CIELAB at its target colour times the observer (and CIE94-style
+    /// chroma/hue weights), so dark and saturated colours count as the eye judges them.
+    /// Per-signal weights break the exact reduction: this is a direct objective over every
+    /// one-bounce signal and a seeded sample of second-bounce pairs, refined from the
+    /// spectral (nested) fit at the same m. See [`crate::sharpen::perceptual`].
+    Perceptual,
+}
+
 /// Smallest observer weight, so no sample is ignored entirely (second bounces and held-out
 /// lights can move energy there).
 pub const OBSERVER_WEIGHT_FLOOR: f64 = 0.02;
@@ -99,6 +119,10 @@ pub const OBSERVER_WEIGHT_FLOOR: f64 = 0.02;
 /// end at the best minimum are among the best three after 12 Gauss-Newton steps, while the
 /// ones that end elsewhere take 100-500 steps to get there.
 pub const DEFAULT_SCREEN_JACOBIANS: usize = 12;
+
+/// Second-bounce pairs the perceptual objective samples when
+/// [`FitOptions::second_bounce_pairs`] is 0 (the exact all-pairs reduction does not apply).
+pub const PERCEPTUAL_PAIRS: usize = 2000;
 
 /// Default [`FitOptions::keep_starts`].
 pub const DEFAULT_KEEP_STARTS: usize = 3;
@@ -141,6 +165,8 @@ pub struct FitOptions {
     pub screen_jacobians: usize,
     /// Starts refined to convergence after screening.
     pub keep_starts: usize,
+    /// What the fit minimises.
+    pub objective: FitObjective,
 }
 
 impl Default for FitOptions {
@@ -166,6 +192,7 @@ impl Default for FitOptions {
             nested: true,
             screen_jacobians: DEFAULT_SCREEN_JACOBIANS,
             keep_starts: DEFAULT_KEEP_STARTS,
+            objective: FitObjective::Spectral,
         }
     }
 }
@@ -478,6 +505,48 @@ impl NestedFitter {
         Ok((t, ev, vec![note], starts.len()))
     }
 
+    /// Refine the spectral fit `t` at m on the perceptual objective (direct: every one-bounce
+    /// signal and [`PERCEPTUAL_PAIRS`] seeded second-bounce pairs, or
+    /// `second_bounce_pairs` when set).
+    fn perceptual_refine(
+        &self,
+        m: usize,
+        t: &DMatrix<f64>,
+    ) -> Result<(DMatrix<f64>, Evaluation, String), FitError> {
+        let opts = &self.opts;
+        let (qk, data) = self.data(m);
+        let data = FitData { q: &qk, ..data };
+        let obs = sharp_colour::Observer::cie1931_2(&self.grid);
+        let n = self.grid.len();
+        let observer = DMatrix::from_fn(3, n, |r, c| match r {
+            0 => obs.x_bar[c],
+            1 => obs.y_bar[c],
+            _ => obs.z_bar[c],
+        });
+        let count = if opts.second_bounce_pairs == 0 {
+            PERCEPTUAL_PAIRS
+        } else {
+            opts.second_bounce_pairs
+        };
+        let pairs = (opts.bounces == 2).then(|| sample_pairs(self.s.ncols(), count, opts.seed));
+        let objective = perceptual_objective(&data, &observer, pairs.as_deref());
+        let lm = LmOptions {
+            patience: opts.lm_patience,
+            ..LmOptions::default()
+        };
+        let (t_p, ev, iters) = refine(&objective, t, &lm)
+            .ok_or(FitError::Numerical("perceptual refinement diverged"))?;
+        let signals = self.e.ncols() * (self.s.ncols() + pairs.as_ref().map_or(0, |p| p.len()));
+        Ok((
+            t_p,
+            ev,
+            format!(
+                "perceptual objective (linearised dE00, direct form on {signals} signals: every one-bounce signal and {} sampled pairs per light), refined from the spectral fit ({iters} Jacobians)",
+                pairs.as_ref().map_or(0, |p| p.len())
+            ),
+        ))
+    }
+
     /// The fit at `m` (at most [`NestedFitter::m_max`]). Nested reduced and direct fits first
     /// fit every smaller m not fitted yet; calls with increasing m reuse that work.
     pub fn fit(&mut self, m: usize) -> Result<FitOutcome, FitError> {
@@ -508,8 +577,8 @@ impl NestedFitter {
                 };
                 let v = df_directions(&qk, &self.grid, &intervals)?;
                 let t = scale_columns(&objective, &v).ok_or(FitError::Numerical(
-                        "Drew-Finlayson directions are singular",
-                    ))?;
+                    "Drew-Finlayson directions are singular",
+                ))?;
                 let (eval, _) = objective
                     .evaluate(&t, false)
                     .ok_or(FitError::Numerical("Drew-Finlayson T is singular"))?;
@@ -572,8 +641,14 @@ impl NestedFitter {
                 } else {
                     self.solve_at(m, None)?
                 };
-                let (t, ev, solve_notes, count) = result;
+                let (mut t, mut ev, solve_notes, count) = result;
                 notes.extend(solve_notes);
+                if opts.objective == FitObjective::Perceptual {
+                    let (t_p, ev_p, note) = self.perceptual_refine(m, &t)?;
+                    notes.push(note);
+                    t = t_p;
+                    ev = ev_p;
+                }
                 if ev.cond > opts.max_cond * 1.05 {
                     return Err(FitError::IllConditioned {
                         cond: ev.cond,

@@ -1,5 +1,9 @@
 //! The closed-form one-light solution.
 //!
+//! For one light, Drew & Finlayson's (JOSA A 2003) sharpening problem reduces to a linear
+//! least-squares fit followed by an eigendecomposition; Waddle (CIC 2013; thesis 2018) uses it
+//! as the per-light solution that the multi-light, two-bounce fit starts from.
+//!
 //! Under one light with coefficients a, a material b maps to `K b` with
 //! `K = T diag(T^-1 a) T^-1`. Any diagonalisable K with nonzero eigenvalues is of that form,
 //! so the best K is the linear least-squares fit `min ||K B - C||_F` (convex), and T follows

@@ -1,6 +1,7 @@
 //! The direct ("sledgehammer") objective: one residual per light x material (and per light x
 //! sampled material pair). Exactly the sum the problem states; slow on big sets, kept to
-//! verify the reduced objective and for small scenes.
+//! verify the reduced objective and for small scenes. The sum is Drew & Finlayson's (JOSA A
+//! 2003) multiplication error with Waddle's (CIC 2013; thesis 2018) second bounces.
 
 use super::FitData;
 use super::objective::{Objective, OneBounceBlock, PairInputs, TwoBounceBlock};

@@ -1,17 +1,28 @@
 //! Sharpening: the m x m transform T that makes coefficients multiply.
 //!
+//! The model is Drew & Finlayson's spectral sharpening for multiplication ("Multispectral
+//! processing without spectra", JOSA A 20(7), 2003): with `Q~ = Q T`, the product of two
+//! spectra is approximated by the componentwise product of their `pinv(Q~)` coefficients.
+//! The objective over light x material pairs (and second bounces, kept well conditioned)
+//! follows C. A. Waddle, "Real-Time Spectral Rendering" (CIC 2013) and the thesis "Fast
+//! spectral multiplication for real-time rendering" (2018).
+//!
 //! - [`objective`]: the cost every solver minimises (or is judged by) and its gradient;
 //! - [`direct`] and [`reduced`]: two constructions of that cost, every pair versus a few
 //!   exactly equivalent virtual materials;
 //! - [`closed_form`]: the exact one-light solution by eigendecomposition;
 //! - [`drew_finlayson`]: interval sharpening, the published baseline;
 //! - [`starts`]: initial T's for the nonlinear solve, and the least-squares column scaling;
-//! - [`refine`]: L-BFGS (argmin) from a start.
+//! - [`refine`]: Levenberg-Marquardt from a start on the relative-step normal equations
+//!   ([`objective::Objective::normal_equations`], J^T J in O(K m^4) without forming J), with
+//!   the dense-Jacobian LM, MINPACK and L-BFGS (argmin) kept as references;
+//! - [`perceptual`]: the linearised-CIEDE2000 objective (direct form, per-signal weights).
 
 pub mod closed_form;
 pub mod direct;
 pub mod drew_finlayson;
 pub mod objective;
+pub mod perceptual;
 pub mod reduced;
 pub mod refine;
 pub mod starts;

@@ -1,5 +1,10 @@
 //! The sharpening objective shared by every solver, and its analytic gradient.
 //!
+//! The cost is the sharp-basis multiplication error of Drew & Finlayson (JOSA A 2003),
+//! `sum_ij ||Q~ (e~_i o s~_j) - E_i o S_j||^2`, with the second-bounce term and the
+//! conditioning penalty of Waddle (CIC 2013; thesis 2018), whose residual form this module
+//! writes in Q coefficients.
+//!
 //! Everything happens in the m-dimensional coefficient space of the orthonormal basis Q
 //! (`||Q x|| = ||x||`). With `P = T^-1`, a light's coefficients are `u = P Q^T E`, a
 //! material's `v = P Q^T S`, and the sharp one-bounce residual is
@@ -26,6 +31,7 @@
 //! The penalty keeps T well conditioned: `rho * max(0, ln(cond T / max_cond))^2`, with
 //! `d ln cond / dT = u_1 v_1^T / s_1 - u_m v_m^T / s_m` from the SVD `T = U S V^T`.
 
+use super::perceptual::PerceptualBlock;
 use nalgebra::{DMatrix, DVector};
 
 /// One light's one-bounce data in Q coefficients. Columns of `materials` and `targets` are
@@ -96,6 +102,10 @@ pub struct Objective {
     pub one_offset: f64,
     /// Relative second-bounce energy outside the basis (as `one_offset`).
     pub two_offset: f64,
+    /// Perceptual one-bounce blocks ([`super::perceptual`]), scaled by `one_scale`.
+    pub perceptual_one: Vec<PerceptualBlock>,
+    /// Perceptual second-bounce blocks, scaled by `two_scale`.
+    pub perceptual_two: Vec<PerceptualBlock>,
 }
 
 /// The parts of the objective at one T.
@@ -141,7 +151,75 @@ impl Objective {
             metric,
             one_offset: 0.0,
             two_offset: 0.0,
+            perceptual_one: Vec::new(),
+            perceptual_two: Vec::new(),
         }
+    }
+
+    fn has_perceptual(&self) -> bool {
+        !(self.perceptual_one.is_empty() && self.perceptual_two.is_empty())
+    }
+
+    /// Sum of `||A_y T w_y - t_y||^2` over a perceptual block, and (when `normal` is given)
+    /// the block's columns of the relative-step Jacobian written into `normal`.
+    fn perceptual_block(
+        &self,
+        block: &PerceptualBlock,
+        t: &DMatrix<f64>,
+        p: &DMatrix<f64>,
+        weight: f64,
+        mut normal: Option<(&mut Vec<f64>, &mut DVector<f64>)>,
+    ) -> f64 {
+        let m = self.m;
+        let mm = m * m;
+        let u = small_mul_vec(p, block.light.as_slice());
+        let mut energy = 0.0;
+        let mut bk = vec![0.0; mm];
+        let s = weight.sqrt();
+        for k in 0..block.left.ncols() {
+            let v = small_mul_vec(p, block.left.column(k).as_slice());
+            let vr = block
+                .right
+                .as_ref()
+                .map(|r| small_mul_vec(p, r.column(k).as_slice()));
+            let h: Vec<f64> = match &vr {
+                Some(vr) => (0..m).map(|g| v[g] * vr[g]).collect(),
+                None => v.clone(),
+            };
+            let w: Vec<f64> = (0..m).map(|g| u[g] * h[g]).collect();
+            let at = &block.metrics[k] * t; // 3 x m
+            let mut rho = [0.0; 3];
+            for (c, rc) in rho.iter_mut().enumerate() {
+                *rc = (0..m).map(|g| at[(c, g)] * w[g]).sum::<f64>() - block.targets[(c, k)];
+            }
+            energy += rho.iter().map(|x| x * x).sum::<f64>();
+            if let Some((cols, jtr)) = normal.as_mut() {
+                for g in 0..m {
+                    for a in 0..m {
+                        bk[g * m + a] = match &vr {
+                            Some(vr) => w[a] - u[a] * h[g] - u[g] * (v[a] * vr[g] + v[g] * vr[a]),
+                            None => w[a] - u[a] * v[g] - u[g] * v[a],
+                        };
+                    }
+                }
+                for c in 0..3 {
+                    for g in 0..m {
+                        let z = s * at[(c, g)];
+                        for a in 0..m {
+                            cols.push(z * bk[g * m + a]);
+                        }
+                    }
+                }
+                let js = jtr.as_mut_slice();
+                for g in 0..m {
+                    let z: f64 = weight * (0..3).map(|c| at[(c, g)] * rho[c]).sum::<f64>();
+                    for a in 0..m {
+                        js[g * m + a] += z * bk[g * m + a];
+                    }
+                }
+            }
+        }
+        weight * energy
     }
 
     /// Measure each bounce relative to the energy of the *full* signals (`e1`, `e2`:
@@ -199,6 +277,14 @@ impl Objective {
         want_gradient: bool,
     ) -> Option<(Evaluation, Option<DMatrix<f64>>)> {
         let m = self.m;
+        if want_gradient && self.has_perceptual() {
+            // d cost / dT = T^-T (d cost / dD) for the relative step dT = T D
+            let (ev, _) = self.evaluate(t, false)?;
+            let ne = self.normal_equations(t)?;
+            let p = t.clone().try_inverse()?;
+            let g = p.transpose() * DMatrix::from_row_slice(m, m, ne.jtr.as_slice()) * 2.0;
+            return Some((ev, Some(g)));
+        }
         let p = t.clone().try_inverse()?;
         let svd = t.clone().svd(want_gradient, want_gradient);
         let sv = &svd.singular_values;
@@ -257,8 +343,9 @@ impl Objective {
                     let (r, e) = self.measured(t * &w - &block.targets);
                     two_energy += e;
                     if want_gradient {
-                        let py: Vec<DMatrix<f64>> =
-                            (0..ys.len()).map(|k| c.columns(k * m, m).into_owned()).collect();
+                        let py: Vec<DMatrix<f64>> = (0..ys.len())
+                            .map(|k| c.columns(k * m, m).into_owned())
+                            .collect();
                         let z = t.tr_mul(&r);
                         let s = row_sums(&z.component_mul(&h));
                         let zu = scale_rows(&z, &u);
@@ -273,6 +360,12 @@ impl Objective {
             }
         }
 
+        for block in &self.perceptual_one {
+            one_energy += self.perceptual_block(block, t, &p, 1.0, None);
+        }
+        for block in &self.perceptual_two {
+            two_energy += self.perceptual_block(block, t, &p, 1.0, None);
+        }
         let excess = (cond / self.max_cond).ln();
         let penalty = if excess > 0.0 {
             self.cond_penalty * excess * excess
@@ -326,7 +419,8 @@ impl Objective {
     /// column-major (`T[(a, b)]` is parameter `a + b m`). Rows: every residual of every
     /// one-bounce block, scaled by `sqrt(one_scale)`, then every second-bounce residual scaled
     /// by `sqrt(w2 two_scale)`, then `sqrt(rho) max(0, ln(cond / max_cond))`, then the
-    /// constant `sqrt(offset)` (energy outside the basis, zero Jacobian).
+    /// constant `sqrt(offset)` (energy outside the basis, zero Jacobian). `None` for a
+    /// perceptual objective (use [`Objective::normal_equations`]).
     ///
     /// Column (a, b) of one residual's Jacobian (derivatives of `dP = -P dT P`):
     /// one bounce `e_a w_b - A[:, a] u_b - B[:, a] v_b` with `A = T diag(v) P`,
@@ -337,6 +431,9 @@ impl Objective {
         t: &DMatrix<f64>,
         want_jacobian: bool,
     ) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
+        if self.has_perceptual() {
+            return None;
+        }
         let m = self.m;
         let mm = m * m;
         let p = t.clone().try_inverse()?;
@@ -638,7 +735,7 @@ fn residual(t: &DMatrix<f64>, w: &[f64], c: &[f64]) -> Vec<f64> {
 
 /// Penalty strength rho. Costs are relative energies (typically 1e-5..1e-2), so rho = 10
 /// makes exceeding `max_cond` by 1 % cost about 1e-3, more than any residual gain seen, while
-/// leaving the objective smooth enough for L-BFGS.
+/// leaving the objective smooth enough for Levenberg-Marquardt (and the L-BFGS reference).
 pub const DEFAULT_COND_PENALTY: f64 = 10.0;
 
 /// `diag(s) x`: row r of x times s[r].
@@ -801,6 +898,12 @@ impl Objective {
                 }
             }
         }
+        let mut pcols: Vec<f64> = Vec::new();
+        for (blocks, weight) in [(&self.perceptual_one, w1), (&self.perceptual_two, w2)] {
+            for block in blocks {
+                cost += self.perceptual_block(block, t, &p, weight, Some((&mut pcols, &mut jtr)));
+            }
+        }
         let bt = bmat.transpose();
         let mut jtj = &bmat * &bt; // a GEMM (nalgebra's tr_mul is a dot loop)
         {
@@ -817,6 +920,10 @@ impl Objective {
                     }
                 }
             }
+        }
+        if !pcols.is_empty() {
+            let pm = DMatrix::from_vec(mm, pcols.len() / mm, pcols);
+            jtj += &pm * pm.transpose();
         }
         // conditioning penalty, one more residual
         let svd = t.clone().svd(true, true);

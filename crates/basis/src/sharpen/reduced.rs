@@ -1,6 +1,9 @@
 //! The reduced objective: the same cost as [`direct_objective`](super::direct::direct_objective),
 //! exactly, from a few virtual materials per light.
 //!
+//! Implements the compressed form of the Drew & Finlayson (JOSA A 2003) / Waddle (CIC 2013;
+//! thesis 2018) objective: the material set enters only through its Gram matrix.
+//!
 //! For a fixed light the one-bounce residual `r_j = K b_j - c_j` (`K = T diag(u) T^-1`) is
 //! linear in the stacked vector `x_j = [b_j; c_j]` (2m numbers): `r_j = [K, -I] x_j`. So
 //! `sum_j ||r_j||^2 = ||[K, -I] X||_F^2` only depends on the Gram matrix `X X^T`, and X
@@ -62,7 +65,8 @@ pub fn reduced_objective(data: &FitData) -> Objective {
         }
     }
     let (e1, e2) = data.full_energies();
-    Objective::new(m, one, two, data.two_bounce_weight, data.max_cond, metric).with_full_energy(e1, e2)
+    Objective::new(m, one, two, data.two_bounce_weight, data.max_cond, metric)
+        .with_full_energy(e1, e2)
 }
 
 fn stack(top: &DMatrix<f64>, bottom: &DMatrix<f64>) -> DMatrix<f64> {

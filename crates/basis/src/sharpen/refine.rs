@@ -1,12 +1,15 @@
-//! Nonlinear refinement of T, with T flattened column-major into m^2 parameters:
+//! Nonlinear refinement of T for the Drew & Finlayson (JOSA A 2003) / Waddle (CIC 2013;
+//! thesis 2018) objective, with T flattened into m^2 parameters:
 //!
 //! - [`refine`]: Levenberg-Marquardt on the normal equations `(J^T J + mu D) d = -J^T r`
-//!   (Marquardt scaling D = diag(J^T J), Nielsen's damping update) with the residuals and
-//!   Jacobian of [`Objective::residuals`]. The objective is a small-residual nonlinear
-//!   least-squares problem, where Gauss-Newton-type steps converge in tens of iterations;
-//!   this is the solver `fit_basis` uses. It forms `J^T J` with one matrix product (m^4
-//!   entries, e.g. 64 x 64 at m = 8) instead of a pivoted QR of the tall J, which made the
-//!   `levenberg-marquardt` crate (MINPACK `lmder`) spend 57 % of a fit in its QR.
+//!   (Marquardt scaling D = diag(J^T J), Nielsen's damping update) in the relative step
+//!   `T -> T (I + D)` of [`Objective::normal_equations`], which builds `J^T J` in O(K m^4)
+//!   from the row structure of the Jacobian instead of forming the m K x m^2 Jacobian
+//!   (O(K m^5)). The objective is a small-residual nonlinear least-squares problem, where
+//!   Gauss-Newton-type steps converge in tens of iterations; this is the solver `fit_basis`
+//!   uses.
+//! - [`refine_dense`]: the same LM on the explicit Jacobian of [`Objective::residuals`] (the
+//!   previous solver; 8x slower per iteration at m = 12).
 //! - [`refine_minpack`]: the `levenberg-marquardt` crate on the same residuals, and
 //! - [`refine_lbfgs`]: L-BFGS with a More-Thuente line search (argmin) on cost and
 //!   gradient; both kept as independent references that the tests hold `refine` to.

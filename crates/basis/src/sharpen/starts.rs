@@ -1,5 +1,7 @@
 //! Initial transforms for the nonlinear solve, and the column scaling that turns any set of
-//! directions into a T.
+//! directions into a T (band-box starts in the spirit of Drew & Finlayson's interval
+//! sharpening, JOSA A 2003; the scaling follows from Waddle's product model, CIC 2013 /
+//! thesis 2018).
 //!
 //! Scaling matters: the product model has no scale freedom. With `T = V D`,
 //! `T ((T^-1 a) o (T^-1 b)) = V D^-1 ((V^-1 a) o (V^-1 b))`, so each column scale changes

@@ -5,8 +5,9 @@ use super::closed_form::{closed_form_one_light, least_squares_bound};
 use super::direct::direct_objective;
 use super::drew_finlayson::df_directions;
 use super::objective::Objective;
+use super::perceptual::{lab_jacobian, linearised_de00, perceptual_objective};
 use super::reduced::reduced_objective;
-use super::refine::{LmOptions, RefineOptions, refine, refine_lbfgs, refine_minpack};
+use super::refine::{LmOptions, RefineOptions, refine, refine_dense, refine_lbfgs, refine_minpack};
 use super::starts::{box_directions, equal_bands, scale_columns};
 use super::test_data::{N, lights, materials};
 use crate::pca::pca_basis;
@@ -227,6 +228,17 @@ fn reduced_and_direct_reach_the_same_minimum_from_the_same_start() {
         d.total,
         r.total
     );
+    // the previous dense-Jacobian LM agrees
+    let (_, dd, _) = refine_dense(&direct, &start, &lm).unwrap();
+    let (_, rd, _) = refine_dense(&reduced, &start, &lm).unwrap();
+    assert!(
+        rel(dd.total, d.total) < 1e-6 && rel(rd.total, r.total) < 1e-6,
+        "dense LM: direct {} reduced {} vs relative-step LM {} {}",
+        dd.total,
+        rd.total,
+        d.total,
+        r.total
+    );
     // the MINPACK implementation (levenberg-marquardt crate) agrees on both
     let (_, dm, _) = refine_minpack(&direct, &start, &lm).unwrap();
     let (_, rm, _) = refine_minpack(&reduced, &start, &lm).unwrap();
@@ -323,7 +335,7 @@ fn closed_form_reaches_the_least_squares_bound_and_nothing_beats_it() {
         "closed form {} vs bound {bound}",
         cf.one_bounce
     );
-    // The direct objective agrees, and L-BFGS from a box start cannot go below the bound.
+    // The direct objective agrees, and LM from a box start cannot go below the bound.
     let direct = direct_objective(&data(&st, 1e9));
     assert!(rel(direct.evaluate(&t, false).unwrap().0.one_bounce, bound) < 1e-9);
     let (_, lb, _) = refine(
@@ -337,7 +349,7 @@ fn closed_form_reaches_the_least_squares_bound_and_nothing_beats_it() {
     .unwrap();
     assert!(
         lb.one_bounce >= bound * (1.0 - 1e-9),
-        "L-BFGS {} below the bound {bound}",
+        "LM {} below the bound {bound}",
         lb.one_bounce
     );
     // the least-squares scaling of the closed-form directions is the closed form itself
@@ -451,4 +463,182 @@ fn spectral_weight_measures_the_weighted_error_of_the_full_spectrum() {
         rel(diff_brute, diff_obj) < 1e-7,
         "{diff_brute} vs {diff_obj}"
     );
+}
+
+/// The relative-step normal equations against the explicit Jacobian of `residuals` mapped by
+/// `dT = T D` (`J_D[:, (g, a)] = sum_i T[i, g] J_T[:, (i, a)]`), with and without the metric
+/// and the penalty, for compressed and explicit pairs.
+#[test]
+fn normal_equations_match_the_explicit_jacobian() {
+    let st = setup(
+        4,
+        20,
+        &[0, 2],
+        Some(SecondBouncePairs::Sampled(sample_pairs(20, 40, 3))),
+    );
+    for max_cond in [1e6, 1.3] {
+        for obj in [
+            direct_objective(&data(&st, max_cond)),
+            reduced_objective(&data(&st, max_cond)),
+            direct_objective(&weighted(&st, max_cond)),
+            reduced_objective(&weighted(&st, max_cond)),
+        ] {
+            let m = obj.m;
+            let t = perturbed(&box_start(&obj, &st.q), 0.05, 5);
+            let (r, j) = obj.residuals(&t, true).unwrap();
+            let j = j.unwrap();
+            let mut jd = DMatrix::<f64>::zeros(j.nrows(), m * m);
+            for g in 0..m {
+                for a in 0..m {
+                    for i in 0..m {
+                        let col = j.column(i + a * m) * t[(i, g)];
+                        let mut target = jd.column_mut(g * m + a);
+                        target += col;
+                    }
+                }
+            }
+            let jtj = jd.transpose() * &jd;
+            let jtr = jd.transpose() * &r;
+            let ne = obj.normal_equations(&t).unwrap();
+            assert!(rel(ne.cost, r.norm_squared()) < 1e-12);
+            assert!(
+                (&ne.jtj - &jtj).amax() <= 1e-9 * jtj.amax(),
+                "J^T J off by {}",
+                (&ne.jtj - &jtj).amax() / jtj.amax()
+            );
+            assert!(
+                (&ne.jtr - &jtr).amax() <= 1e-9 * jtr.amax(),
+                "J^T r off by {}",
+                (&ne.jtr - &jtr).amax() / jtr.amax()
+            );
+        }
+    }
+}
+
+fn observer_rows() -> DMatrix<f64> {
+    let grid = sharp_spectra::Grid::new(400.0, 700.0, 10.0).unwrap();
+    let o = sharp_colour::Observer::cie1931_2(&grid);
+    DMatrix::from_fn(3, N, |r, c| match r {
+        0 => o.x_bar[c],
+        1 => o.y_bar[c],
+        _ => o.z_bar[c],
+    })
+}
+
+/// The perceptual objective's `J^T r` is half the gradient of its cost along `T (I + D)`
+/// (central differences), and its gradient in T matches differences of the cost.
+#[test]
+fn perceptual_gradient_matches_finite_differences() {
+    let st = setup(4, 25, &[0, 2], None);
+    let pairs = sample_pairs(25, 30, 9);
+    let obj = perceptual_objective(&data(&st, 1.5), &observer_rows(), Some(&pairs));
+    let m = obj.m;
+    let spectral = reduced_objective(&data(&st, 1.5));
+    let t = perturbed(&box_start(&spectral, &st.q), 0.05, 2);
+    let ne = obj.normal_equations(&t).unwrap();
+    let (ev, g) = obj.evaluate(&t, true).unwrap();
+    assert!(rel(ne.cost, ev.total) < 1e-12);
+    assert!(ev.penalty > 0.0, "the penalty term is exercised");
+    let g = g.unwrap();
+    let h = 1e-6;
+    for g0 in 0..m {
+        for a in 0..m {
+            let mut d = DMatrix::<f64>::zeros(m, m);
+            d[(g0, a)] = h;
+            let cp = obj.evaluate(&(&t + &t * &d), false).unwrap().0.total;
+            let cm = obj.evaluate(&(&t - &t * &d), false).unwrap().0.total;
+            let fd = (cp - cm) / (2.0 * h);
+            let an = 2.0 * ne.jtr[g0 * m + a];
+            assert!(
+                (fd - an).abs() <= 1e-5 * ne.jtr.amax() * 2.0,
+                "D[{g0},{a}]: fd {fd} vs 2 J^T r {an}"
+            );
+            let ht = 1e-6 * t.amax();
+            let mut tp = t.clone();
+            tp[(g0, a)] += ht;
+            let mut tm = t.clone();
+            tm[(g0, a)] -= ht;
+            let fdt = (obj.evaluate(&tp, false).unwrap().0.total
+                - obj.evaluate(&tm, false).unwrap().0.total)
+                / (2.0 * ht);
+            assert!(
+                (fdt - g[(g0, a)]).abs() <= 1e-5 * g.amax(),
+                "T[{g0},{a}]: fd {fdt} vs {}",
+                g[(g0, a)]
+            );
+        }
+    }
+    // a Gauss-Newton matrix: symmetric positive semi-definite
+    assert!((&ne.jtj - ne.jtj.transpose()).amax() <= 1e-12 * ne.jtj.amax());
+    assert!(ne.jtj.clone().symmetric_eigenvalues().min() > -1e-9 * ne.jtj.amax());
+}
+
+/// The CIELAB Jacobian against central differences of `sharp_colour::xyz_to_lab`, and the
+/// weighted map against CIEDE2000 itself for small differences at saturated colours (where
+/// the a' rescaling and hue rotation it leaves out are negligible).
+#[test]
+fn linearised_de00_matches_the_colour_crate() {
+    use sharp_colour::{Xyz, delta_e_2000, xyz_to_lab};
+    let white = [95.047, 100.0, 108.883];
+    let w = Xyz {
+        x: white[0],
+        y: white[1],
+        z: white[2],
+    };
+    let lab = |x: [f64; 3]| {
+        xyz_to_lab(
+            Xyz {
+                x: x[0],
+                y: x[1],
+                z: x[2],
+            },
+            w,
+        )
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for xyz in [
+        [41.2, 21.3, 1.9],
+        [35.8, 71.5, 11.9],
+        [20.0, 30.0, 5.0],
+        [0.2, 0.25, 0.3],
+    ] {
+        let j = lab_jacobian(xyz, white);
+        for c in 0..3 {
+            let h = 1e-6 * xyz[c].max(1e-3);
+            let mut p = xyz;
+            p[c] += h;
+            let mut q = xyz;
+            q[c] -= h;
+            let (lp, lq) = (lab(p), lab(q));
+            let fd = [
+                (lp.l - lq.l) / (2.0 * h),
+                (lp.a - lq.a) / (2.0 * h),
+                (lp.b - lq.b) / (2.0 * h),
+            ];
+            for r in 0..3 {
+                assert!(
+                    (fd[r] - j[(r, c)]).abs() <= 1e-5 * j.amax(),
+                    "dLab[{r}]/dXYZ[{c}] at {xyz:?}: fd {} vs {}",
+                    fd[r],
+                    j[(r, c)]
+                );
+            }
+        }
+        let lab0 = lab(xyz);
+        if (lab0.a * lab0.a + lab0.b * lab0.b).sqrt() < 40.0 {
+            continue;
+        }
+        let lin = linearised_de00(xyz, white);
+        for _ in 0..20 {
+            let d: [f64; 3] = std::array::from_fn(|c| 1e-3 * xyz[c] * rng.random_range(-1.0..1.0));
+            let moved = [xyz[0] + d[0], xyz[1] + d[1], xyz[2] + d[2]];
+            let de = delta_e_2000(lab0, lab(moved));
+            let v = lin * nalgebra::Vector3::new(d[0], d[1], d[2]);
+            assert!(
+                (v.norm() - de).abs() <= 0.05 * de + 1e-9,
+                "linearised {} vs dE00 {de} at {xyz:?}",
+                v.norm()
+            );
+        }
+    }
 }
