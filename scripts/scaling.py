@@ -3,6 +3,14 @@
 
     python3 scripts/scaling.py            # build, run every point, write docs/SCALING.md + plot
     python3 scripts/scaling.py --quick    # fewer points (a smoke test)
+    python3 scripts/scaling.py --m-curve  # only the fit-vs-m study (m = 4..16, nested and not)
+
+The m curve runs the `fit_curve` example once per mode: its nested chain fits m = 1, 2, ...
+in turn, so the cumulative time at m is what `fit_basis(m)` costs (one process, one run).
+It writes docs/fit_vs_m.json, docs/fit_vs_m.png and the section between the
+`<!-- m-curve -->` markers of docs/SCALING.md; times of the solver before issue 12
+(explicit-Jacobian LM, no nesting), measured once, are read from docs/fit_vs_m_before.json
+when present.
 
 Each point is one process of the `scaling_point` example of sharp-basis (release build), run
 under `/usr/bin/time -v` so its peak resident memory ("Maximum resident set size") is that
@@ -90,13 +98,89 @@ def plot(series, path):
     return True
 
 
+CURVE = os.path.join(ROOT, "target", "release", "examples", "fit_curve")
+
+
+def m_curve(out, lo=4, hi=16, build_first=True):
+    """Fit time and cost against m, nested (default) and un-nested; table + plot into `out`."""
+    if build_first:
+        subprocess.run(["cargo", "build", "--release", "-p", "sharp-basis", "--example", "fit_curve"], cwd=ROOT, check=True)
+    runs = {}
+    for mode, extra in [("nested", []), ("unnested", ["--no-nest"])]:
+        r = subprocess.run([CURVE, "--m", f"{lo}..{hi}", "--no-eval"] + extra, capture_output=True, text=True, check=True)
+        runs[mode] = [json.loads(l) for l in r.stdout.splitlines() if l.startswith("{")]
+        print(mode, json.dumps(runs[mode][-1]), flush=True)
+    docs = os.path.dirname(out)
+    before_path = os.path.join(docs, "fit_vs_m_before.json")
+    before = {}
+    if os.path.exists(before_path):
+        with open(before_path) as f:
+            before = {int(k): v for k, v in json.load(f).items()}
+    with open(os.path.join(docs, "fit_vs_m.json"), "w") as f:
+        json.dump(runs, f, indent=1)
+    have_plot = False
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+        ax = axes[0]
+        for mode, style in [("nested", "o-"), ("unnested", "s--")]:
+            ax.semilogy([r["m"] for r in runs[mode]], [r["fit_s"] for r in runs[mode]], style, label=f"{mode} (default: nested)" if mode == "nested" else mode)
+        if before:
+            ks = sorted(before)
+            ax.semilogy(ks, [before[k] for k in ks], "x:", label="before issue 12 (dense LM)")
+        ax.set_xlabel("m (3 lights x 1269 Munsell, two bounces)")
+        ax.set_ylabel("fit time (s), 2 shared cores")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        ax = axes[1]
+        for mode, style in [("nested", "o-"), ("unnested", "s--")]:
+            ax.semilogy([r["m"] for r in runs[mode]], [r["cost"] for r in runs[mode]], style, label=mode)
+        ax.set_xlabel("m")
+        ax.set_ylabel("cost (relative spectral error energy)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(docs, "fit_vs_m.png"), dpi=110)
+        have_plot = True
+    except ImportError:
+        print("matplotlib not available: no plot", file=sys.stderr)
+    rows = ["| m | nested fit (s) | nested cost | un-nested fit (s) | un-nested cost | before (s) |", "|---|---|---|---|---|---|"]
+    un = {r["m"]: r for r in runs["unnested"]}
+    for r in runs["nested"]:
+        u = un.get(r["m"], {})
+        b = before.get(r["m"])
+        rows.append(
+            f"| {r['m']} | {r['fit_s']:.2f} | {r['cost']:.6e} | {u.get('fit_s', float('nan')):.2f} "
+            f"| {u.get('cost', float('nan')):.6e} | {'%.1f' % b if b is not None else '-'} |"
+        )
+    nested = {r["m"]: r for r in runs["nested"]}
+    ratio = nested[12]["fit_s"] / nested[8]["fit_s"] if 8 in nested and 12 in nested else float("nan")
+    body = "\n".join(rows) + f"\n\nm = 12 / m = 8 (nested): {ratio:.2f}x.\n"
+    if have_plot:
+        body += "\n![fit time and cost against m](fit_vs_m.png)\n"
+    with open(out) as f:
+        text = f.read()
+    a, b = "<!-- m-curve -->", "<!-- /m-curve -->"
+    if a in text and b in text:
+        text = text.split(a)[0] + a + "\n" + body + b + text.split(b, 1)[1]
+    with open(out, "w") as f:
+        f.write(text)
+    print(f"wrote {out}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer points")
     ap.add_argument("--repeats", type=int, default=1, help="runs per point (best time kept)")
     ap.add_argument("--no-build", action="store_true")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "SCALING.md"))
+    ap.add_argument("--m-curve", action="store_true", help="only the fit-vs-m study (m = 4..16)")
     a = ap.parse_args()
+    if a.m_curve:
+        m_curve(a.out, build_first=not a.no_build)
+        return
     if not a.no_build:
         build()
     mats = [100, 1000, 10000] if a.quick else [100, 300, 1000, 3000, 10000, 30000, 100000]
