@@ -1,17 +1,28 @@
 //! Sharpening: the m x m transform T that makes coefficients multiply.
 //!
+//! The model is Drew & Finlayson's spectral sharpening for multiplication ("Multispectral
+//! processing without spectra", JOSA A 20(7), 2003): with `Q~ = Q T`, the product of two
+//! spectra is approximated by the componentwise product of their `pinv(Q~)` coefficients.
+//! The objective over light x material pairs (and second bounces, kept well conditioned)
+//! follows C. A. Waddle, "Real-Time Spectral Rendering" (CIC 2013) and the thesis "Fast
+//! spectral multiplication for real-time rendering" (2018).
+//!
 //! - [`objective`]: the cost every solver minimises (or is judged by) and its gradient;
 //! - [`direct`] and [`reduced`]: two constructions of that cost, every pair versus a few
 //!   exactly equivalent virtual materials;
 //! - [`closed_form`]: the exact one-light solution by eigendecomposition;
 //! - [`drew_finlayson`]: interval sharpening, the published baseline;
 //! - [`starts`]: initial T's for the nonlinear solve, and the least-squares column scaling;
-//! - [`refine`]: L-BFGS (argmin) from a start.
+//! - [`refine`]: Levenberg-Marquardt from a start on the relative-step normal equations
+//!   ([`objective::Objective::normal_equations`], J^T J in O(K m^4) without forming J), with
+//!   the dense-Jacobian LM, MINPACK and L-BFGS (argmin) kept as references;
+//! - [`perceptual`]: the linearised-CIEDE2000 objective (direct form, per-signal weights).
 
 pub mod closed_form;
 pub mod direct;
 pub mod drew_finlayson;
 pub mod objective;
+pub mod perceptual;
 pub mod reduced;
 pub mod refine;
 pub mod starts;
@@ -42,6 +53,31 @@ pub struct FitData<'a> {
 }
 
 impl FitData<'_> {
+    /// `(sum_ij ||E_i o S_j||_w^2, sum_i,pairs ||E_i o S_j o S_k||_w^2)`: the energy of the
+    /// full one- and second-bounce signals under the spectral weight (the second is 0 without
+    /// pairs). The pair factors reproduce sums of squares over all pairs exactly.
+    pub fn full_energies(&self) -> (f64, f64) {
+        let n = self.q.nrows();
+        let w = |i: usize| self.spectral_weight.as_ref().map_or(1.0, |w| w[i]);
+        let mut e1 = 0.0;
+        let mut e2 = 0.0;
+        for i in 0..n {
+            let light2: f64 = self.lights.row(i).iter().map(|x| x * x).sum();
+            let mat2: f64 = self.materials.row(i).iter().map(|x| x * x).sum();
+            e1 += w(i) * light2 * mat2;
+            if let Some((l, r)) = &self.pairs {
+                let pair2: f64 = l
+                    .row(i)
+                    .iter()
+                    .zip(r.row(i).iter())
+                    .map(|(a, b)| (a * b) * (a * b))
+                    .sum();
+                e2 += w(i) * light2 * pair2;
+            }
+        }
+        (e1, e2)
+    }
+
     /// The matrix whose transpose maps a product signal to its target coefficients
     /// (`Q`, or `diag(w) Q G^-1` with a spectral weight), and the metric H.
     pub fn target_map(&self) -> (DMatrix<f64>, Option<DMatrix<f64>>) {
