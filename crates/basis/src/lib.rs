@@ -44,7 +44,10 @@ pub mod signals;
 // The data model, for the paths `crate::report::..` / `crate::stats::..` inside this crate.
 use sharp_model::{report, stats};
 
-pub use fit::{FitError, FitOptions, FitOutcome, Solver, SpectralWeighting, fit_basis};
+pub use fit::{
+    FitError, FitObjective, FitOptions, FitOutcome, NestedFitter, Solver, SpectralWeighting,
+    fit_basis,
+};
 pub use pca::{pca_basis, signal_rank};
 pub use sharp_model::{
     AutoMReport, BounceErrors, ErrorStats, FitReport, InputFile, LightErrors, SharpBasis,

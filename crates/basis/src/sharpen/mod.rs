@@ -15,7 +15,8 @@
 //! - [`starts`]: initial T's for the nonlinear solve, and the least-squares column scaling;
 //! - [`refine`]: Levenberg-Marquardt from a start on the relative-step normal equations
 //!   ([`objective::Objective::normal_equations`], J^T J in O(K m^4) without forming J), with
-//!   the dense-Jacobian LM, MINPACK and L-BFGS (argmin) kept as references;
+//!   the dense-Jacobian LM kept beside it (the tests also hold it to MINPACK and argmin's
+//!   L-BFGS, in the test-only `reference` module);
 //! - [`perceptual`]: the linearised-CIEDE2000 objective (direct form, per-signal weights).
 
 pub mod closed_form;
@@ -102,6 +103,8 @@ impl FitData<'_> {
     }
 }
 
+#[cfg(test)]
+mod reference;
 #[cfg(test)]
 pub(crate) mod test_data;
 #[cfg(test)]
