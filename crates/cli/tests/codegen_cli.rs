@@ -268,10 +268,130 @@ fn codegen_bad_inputs_fail_clearly_without_output() {
         "codegen",
         bundle.to_str().unwrap(),
         "--lang",
-        "hlsl",
+        "cuda",
         "--out",
         o,
     ]);
     assert!(!r.status.success());
     assert!(!out_path.exists());
+}
+
+/// Issue 11 defect 4: the bundle's file name is copied into the header comment; a U+2028 /
+/// U+2029 (WGSL line breaks) or a trailing backslash (GLSL line continuation) in it must not
+/// turn the rest of the name into code.
+#[test]
+fn hostile_bundle_file_names_stay_inside_comments() {
+    let dir = tempfile::tempdir().unwrap();
+    let j = inspect_json(&example_bundle(dir.path()));
+    for stem in [
+        "ex\u{2028}fn attacker() -> f32 { return 1.0; }\u{2028}",
+        "ex\u{2029}const ATTACKER: u32 = 1u;",
+        "ends in a backslash \\",
+        "a */ fn attacker() {} /*",
+    ] {
+        let bundle = dir.path().join(format!("{stem}.sharp"));
+        sharp_bundle::example_bundle().write_atomic(&bundle).unwrap();
+        for lang in ["wgsl", "glsl", "hlsl", "msl"] {
+            let out_path = dir.path().join(format!("out.{lang}"));
+            let r = sharp(&[
+                "codegen",
+                bundle.to_str().unwrap(),
+                "--lang",
+                lang,
+                "--with-tables",
+                "--out",
+                out_path.to_str().unwrap(),
+            ]);
+            assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+            let text = std::fs::read_to_string(&out_path).unwrap();
+            for line in text.lines() {
+                assert!(line.bytes().all(|b| (0x20..=0x7e).contains(&b)), "{line:?}");
+                assert!(!line.ends_with('\\') && !line.contains("*/"), "{line:?}");
+                let code = line.split("//").next().unwrap();
+                assert!(!code.to_ascii_lowercase().contains("attacker"), "{lang}: {line}");
+            }
+            assert!(text.contains("// bundle:          ex\\u{2028}fn attacker()") || !stem.contains('\u{2028}'));
+            let module = match lang {
+                "wgsl" => naga::front::wgsl::parse_str(&text).unwrap(),
+                "glsl" => {
+                    let frag = format!(
+                        "{text}\nlayout(location = 0) out vec4 o;\nvoid main() {{ o = vec4(sharp_to_rgb(SHARP_LIGHTS[0]), 1.0); }}\n"
+                    );
+                    naga::front::glsl::Frontend::default()
+                        .parse(
+                            &naga::front::glsl::Options::from(naga::ShaderStage::Fragment),
+                            &frag,
+                        )
+                        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&frag)))
+                }
+                _ => continue,
+            };
+            check_module(&module, &j, "srgb-linear");
+            assert_eq!(module.functions.len(), 4, "{lang}: extra functions");
+        }
+    }
+}
+
+/// `--uniform --uniform-blob`: the blob holds M as `sharp inspect --json` reports it, in the
+/// std140 layout the generated block declares; `--include` drops `#version`.
+#[test]
+fn uniform_blob_and_include_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let bundle = example_bundle(dir.path());
+    let j = inspect_json(&bundle);
+    let out_path = dir.path().join("sharp.glsl");
+    let blob = dir.path().join("m.bin");
+    let tables = dir.path().join("t.bin");
+    let r = sharp(&[
+        "codegen",
+        bundle.to_str().unwrap(),
+        "--lang",
+        "glsl",
+        "--include",
+        "--uniform",
+        "--uniform-binding",
+        "3",
+        "--uniform-blob",
+        blob.to_str().unwrap(),
+        "--table-blob",
+        tables.to_str().unwrap(),
+        "--out",
+        out_path.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = std::fs::read_to_string(&out_path).unwrap();
+    assert!(!text.contains("#version") && text.contains("#ifndef SHARP_GLSL_INCLUDED"));
+    assert!(text.contains("layout(std140, binding = 3) uniform SharpUniformBlock"));
+    let bytes = std::fs::read(&blob).unwrap();
+    let m = j["m"].as_u64().unwrap() as usize;
+    let k = m.div_ceil(4);
+    assert_eq!(bytes.len(), 64 * k + 16);
+    let f = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+    let rows = &j["to_rgb"]["srgb-linear"];
+    for c in 0..m {
+        for r in 0..3 {
+            assert_eq!(f(16 * c + 4 * r), rows[r][c].as_f64().unwrap() as f32);
+        }
+    }
+    let (_, lights, materials) = expected_from_json(&j, "srgb-linear");
+    let t = std::fs::read(&tables).unwrap();
+    let want: Vec<u8> = lights
+        .iter()
+        .chain(&materials)
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    assert_eq!(t, want);
+    // --with-tables and --uniform conflict (tables would pin the shader to one bundle).
+    let r = sharp(&[
+        "codegen",
+        bundle.to_str().unwrap(),
+        "--lang",
+        "wgsl",
+        "--uniform",
+        "--with-tables",
+        "--out",
+        dir.path().join("x.wgsl").to_str().unwrap(),
+    ]);
+    assert!(!r.status.success());
+    assert!(!dir.path().join("x.wgsl").exists());
 }

@@ -6,8 +6,9 @@ use crate::identifier::comment_text;
 use crate::input::CodegenInput;
 use crate::packing::vec4_count;
 
-/// Header comment lines (each starting with `// `), shared by WGSL and GLSL.
-pub fn header_lines(input: &CodegenInput, language: &str, notes: &[&str]) -> Vec<String> {
+/// Header comment lines (each starting with `// `), shared by every language. Every string
+/// from the input goes through [`comment_text`]; `notes` are the generator's own text.
+pub fn header_lines(input: &CodegenInput, language: &str, notes: &[String]) -> Vec<String> {
     let m = input.m();
     let k = vec4_count(m);
     let padding = if 4 * k == m {

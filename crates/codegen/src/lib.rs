@@ -31,6 +31,8 @@
 //! assert!(wgsl.contains("const SHARP_LIGHT_D65: u32 = 0u;"));
 //! ```
 
+mod backends;
+mod blob;
 mod from_bundle;
 mod glsl;
 mod header;
@@ -40,7 +42,12 @@ mod literal;
 mod packing;
 mod wgsl;
 
+pub use blob::{UNIFORM_LAYOUT_VERSION, table_blob, uniform_blob, uniform_blob_len};
 pub use glsl::{GlslVersion, generate_glsl};
+pub use identifier::{
+    comment_text, constant_suffix, is_reserved_word, is_safe_comment, is_safe_identifier,
+    unique_constants,
+};
 pub use input::{CodegenInput, MAX_COEFFICIENTS, NamedCoefficients};
 pub use literal::f32_literal;
 pub use packing::{pack, vec4_count};
@@ -53,18 +60,100 @@ pub enum Language {
     Wgsl,
     /// GLSL in the given dialect.
     Glsl(GlslVersion),
+    /// HLSL (shader model 5.1), translated by naga's HLSL back end from the validated WGSL.
+    Hlsl,
+    /// Metal Shading Language 1.0, translated by naga's MSL back end from the validated WGSL.
+    Msl,
+}
+
+impl Language {
+    /// Short name used in headers and include guards (`WGSL`, `GLSL`, `HLSL`, `MSL`).
+    pub fn short_name(self) -> &'static str {
+        match self {
+            Language::Wgsl => "WGSL",
+            Language::Glsl(_) => "GLSL",
+            Language::Hlsl => "HLSL",
+            Language::Msl => "MSL",
+        }
+    }
+}
+
+/// Where `sharp_to_rgb` reads the display matrix M from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum MatrixSource {
+    /// Compile-time constants `SHARP_TO_RGB_j` (the default): the shader belongs to one bundle.
+    #[default]
+    Constants,
+    /// A uniform block (`SharpUniforms`, std140 = WGSL uniform layout) whose bytes
+    /// [`uniform_blob`] writes: one compiled shader serves every bundle with the same number of
+    /// `vec4`s. `group` is the WGSL `@group` / Vulkan `set`, `binding` the binding index.
+    Uniform {
+        /// Bind group (WGSL) / descriptor set (Vulkan GLSL); HLSL register space.
+        group: u32,
+        /// Binding index; HLSL register `b<binding>`.
+        binding: u32,
+    },
+}
+
+/// Everything that selects what [`generate_with`] writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Options {
+    /// Output language.
+    pub language: Language,
+    /// Emit every light and material as constant tables (not with [`MatrixSource::Uniform`]).
+    pub with_tables: bool,
+    /// Include mode: text meant to be `#include`d (GLSL, HLSL, MSL: no `#version`, include
+    /// guards) or concatenated in front of a shader (WGSL, which has no `#include`).
+    pub include: bool,
+    /// Where the display matrix comes from.
+    pub matrix: MatrixSource,
+    /// Emit `sharp_fetch` / `sharp_sample`, reading `SharpCoefficients` from a coefficient
+    /// texture array whose layer j holds field `c<j>` (what `sharp convert` writes).
+    pub texture_fetch: bool,
+}
+
+impl Options {
+    /// Default options for `language`: constants, no tables, not include mode, no fetch helper.
+    pub fn new(language: Language) -> Options {
+        Options {
+            language,
+            with_tables: false,
+            include: false,
+            matrix: MatrixSource::Constants,
+            texture_fetch: false,
+        }
+    }
 }
 
 /// Generates shader text for `input` in `language`; `with_tables` adds the light and material
-/// coefficient tables.
+/// coefficient tables. Same as [`generate_with`] with the other options at their defaults.
 pub fn generate(
     input: &CodegenInput,
     language: Language,
     with_tables: bool,
 ) -> Result<String, CodegenError> {
-    match language {
-        Language::Wgsl => generate_wgsl(input, with_tables),
-        Language::Glsl(v) => generate_glsl(input, v, with_tables),
+    generate_with(
+        input,
+        &Options {
+            with_tables,
+            ..Options::new(language)
+        },
+    )
+}
+
+/// Generates shader text for `input` as `options` select.
+pub fn generate_with(input: &CodegenInput, options: &Options) -> Result<String, CodegenError> {
+    if options.with_tables && options.matrix != MatrixSource::Constants {
+        return Err(CodegenError::Options(
+            "constant tables tie the shader to one bundle, a uniform matrix is meant not to: \
+             use the table blob (a storage buffer) with the uniform layout"
+                .into(),
+        ));
+    }
+    match options.language {
+        Language::Wgsl => wgsl::generate(input, options),
+        Language::Glsl(v) => glsl::generate(input, v, options),
+        Language::Hlsl | Language::Msl => backends::generate(input, options),
     }
 }
 
@@ -92,5 +181,16 @@ pub enum CodegenError {
         what: String,
         /// The offending value.
         value: f64,
+    },
+    /// Options that cannot be combined.
+    #[error("unsupported options: {0}")]
+    Options(String),
+    /// naga rejected the WGSL it was to translate, or its back end failed (a bug: report it).
+    #[error("naga translation to {language} failed: {message}")]
+    Translation {
+        /// Target language.
+        language: &'static str,
+        /// naga's message.
+        message: String,
     },
 }

@@ -1,27 +1,79 @@
 //! WGSL output: module-scope `const` declarations, a `SharpCoefficients` struct of `vec4<f32>`
-//! fields and plain functions (WGSL has no operator overloading).
+//! fields and plain functions (WGSL has no operator overloading). The module has no entry
+//! point and no directive, so it can be concatenated in front of any shader (WGSL's "include").
+//! The HLSL and MSL outputs are naga translations of this text.
 
-use crate::CodegenError;
 use crate::header::header_lines;
-use crate::identifier::{comment_text, unique_constants};
+use crate::identifier::{comment_text, generated_names, unique_constants};
 use crate::input::{CodegenInput, NamedCoefficients};
 use crate::literal::f32_literal;
 use crate::packing::{pack, vec4_count};
+use crate::{CodegenError, Language, MatrixSource, Options};
 use std::fmt::Write;
 
 /// Generates the WGSL module text.
 pub fn generate_wgsl(input: &CodegenInput, with_tables: bool) -> Result<String, CodegenError> {
+    generate(
+        input,
+        &Options {
+            with_tables,
+            ..Options::new(Language::Wgsl)
+        },
+    )
+}
+
+/// The WGSL text for `o` (its language is ignored: the HLSL and MSL writers call this too).
+pub(crate) fn generate(input: &CodegenInput, o: &Options) -> Result<String, CodegenError> {
     input.validate()?;
-    let m = input.m();
-    let k = vec4_count(m);
     let mut s = String::new();
-    for line in header_lines(input, "WGSL", &[]) {
+    let mut notes = Vec::new();
+    if o.include {
+        notes.push(
+            "Include mode: WGSL has no #include; concatenate this text in front of your shader \
+             (no entry points, no directives)."
+                .to_string(),
+        );
+    }
+    notes.extend(mode_notes(o));
+    for line in header_lines(input, "WGSL", &notes) {
         s.push_str(&line);
         s.push('\n');
     }
     s.push('\n');
-    let _ = writeln!(s, "// Number of sharp coefficients.");
-    let _ = writeln!(s, "const SHARP_M: u32 = {m}u;");
+    body(&mut s, input, o)?;
+    Ok(s)
+}
+
+/// Header notes shared by all languages for the uniform and texture modes.
+pub(crate) fn mode_notes(o: &Options) -> Vec<String> {
+    let mut notes = Vec::new();
+    if let MatrixSource::Uniform { group, binding } = o.matrix {
+        notes.push(format!(
+            "Uniform mode: M is read from SharpUniforms at group/set {group}, binding {binding} \
+             (std140 layout; bytes from `sharp codegen --uniform-blob`)."
+        ));
+        notes.push(
+            "This shader serves every bundle with the same vec4 count; m is sharp_uniforms.info.y."
+                .to_string(),
+        );
+    }
+    if o.texture_fetch {
+        notes.push(
+            "sharp_fetch / sharp_sample read a coefficient texture array: layer j holds field c<j>, \
+             RGBA = lanes 0..3."
+                .to_string(),
+        );
+    }
+    notes
+}
+
+fn body(s: &mut String, input: &CodegenInput, o: &Options) -> Result<(), CodegenError> {
+    let m = input.m();
+    let k = vec4_count(m);
+    if o.matrix == MatrixSource::Constants {
+        let _ = writeln!(s, "// Number of sharp coefficients.");
+        let _ = writeln!(s, "const SHARP_M: u32 = {m}u;");
+    }
     let _ = writeln!(s, "// Number of vec4<f32> holding them.");
     let _ = writeln!(s, "const SHARP_VEC4_COUNT: u32 = {k}u;");
     s.push('\n');
@@ -37,37 +89,41 @@ pub fn generate_wgsl(input: &CodegenInput, with_tables: bool) -> Result<String, 
     let _ = writeln!(s, "}}");
     s.push('\n');
 
-    // M is stored as k mat4x3 blocks: block j holds columns 4j..4j+3 of M, so that
-    // M * c = sum_j block_j * c_j (a mat4x3 times a vec4 is a vec3).
-    let columns: Vec<[f64; 3]> = (0..4 * k)
-        .map(|c| {
-            if c < m {
-                [input.to_rgb[0][c], input.to_rgb[1][c], input.to_rgb[2][c]]
-            } else {
-                [0.0; 3]
-            }
-        })
-        .collect();
-    for j in 0..k {
-        let _ = writeln!(
-            s,
-            "// Columns {}..{} of M ({} from sharp coefficients); zero columns pad past m.",
-            4 * j,
-            4 * j + 3,
-            comment_text(&input.space)
-        );
-        let _ = writeln!(s, "const SHARP_TO_RGB_{j}: mat4x3<f32> = mat4x3<f32>(");
-        for c in 4 * j..4 * j + 4 {
-            let lits = columns[c]
-                .iter()
-                .enumerate()
-                .map(|(r, v)| f32_literal(*v, &format!("M[{r}][{c}]")))
-                .collect::<Result<Vec<_>, _>>()?;
-            let _ = writeln!(s, "    vec3<f32>({}),", lits.join(", "));
+    let matrix_terms: Vec<String> = match o.matrix {
+        MatrixSource::Constants => {
+            constant_matrix(s, input)?;
+            (0..k).map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}")).collect()
         }
-        let _ = writeln!(s, ");");
-    }
-    s.push('\n');
+        MatrixSource::Uniform { group, binding } => {
+            let _ = writeln!(
+                s,
+                "// Layout version of SharpUniforms (info.x), as `sharp codegen --uniform-blob` writes."
+            );
+            let _ = writeln!(
+                s,
+                "const SHARP_UNIFORM_LAYOUT_VERSION: u32 = {}u;",
+                crate::UNIFORM_LAYOUT_VERSION
+            );
+            let _ = writeln!(
+                s,
+                "// M in {k} mat4x3 blocks (block j: columns 4j..4j+3, zero past m), then \
+                 (layout version, m, vec4 count, 0). {} bytes.",
+                crate::uniform_blob_len(k)
+            );
+            let _ = writeln!(s, "struct SharpUniforms {{");
+            let _ = writeln!(s, "    to_rgb: array<mat4x3<f32>, {k}>,");
+            let _ = writeln!(s, "    info: vec4<u32>,");
+            let _ = writeln!(s, "}}");
+            let _ = writeln!(
+                s,
+                "@group({group}) @binding({binding}) var<uniform> sharp_uniforms: SharpUniforms;"
+            );
+            s.push('\n');
+            (0..k)
+                .map(|j| format!("sharp_uniforms.to_rgb[{j}] * c.c{j}"))
+                .collect()
+        }
+    };
 
     let fields = |f: &dyn Fn(usize) -> String| (0..k).map(f).collect::<Vec<_>>().join(", ");
     let _ = writeln!(
@@ -118,18 +174,83 @@ pub fn generate_wgsl(input: &CodegenInput, with_tables: bool) -> Result<String, 
         comment_text(&input.space)
     );
     let _ = writeln!(s, "fn sharp_to_rgb(c: SharpCoefficients) -> vec3<f32> {{");
-    let terms = (0..k)
-        .map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}"))
-        .collect::<Vec<_>>()
-        .join(" + ");
-    let _ = writeln!(s, "    return {terms};");
+    let _ = writeln!(s, "    return {};", matrix_terms.join(" + "));
     let _ = writeln!(s, "}}");
 
-    if with_tables {
-        table(&mut s, "LIGHT", "lights", &input.lights, k)?;
-        table(&mut s, "MATERIAL", "materials", &input.materials, k)?;
+    if o.texture_fetch {
+        s.push('\n');
+        let _ = writeln!(
+            s,
+            "// Coefficients of one texel of a coefficient texture array (layer j = field c<j>)."
+        );
+        let _ = writeln!(
+            s,
+            "fn sharp_fetch(t: texture_2d_array<f32>, texel: vec2<i32>, level: i32) -> SharpCoefficients {{"
+        );
+        let _ = writeln!(
+            s,
+            "    return SharpCoefficients({});",
+            fields(&|j| format!("textureLoad(t, texel, {j}, level)"))
+        );
+        let _ = writeln!(s, "}}");
+        let _ = writeln!(
+            s,
+            "// Filtered coefficients (linear in the spectrum, so filtering them is exact)."
+        );
+        let _ = writeln!(
+            s,
+            "fn sharp_sample(t: texture_2d_array<f32>, smp: sampler, uv: vec2<f32>, lod: f32) -> SharpCoefficients {{"
+        );
+        let _ = writeln!(
+            s,
+            "    return SharpCoefficients({});",
+            fields(&|j| format!("textureSampleLevel(t, smp, uv, {j}, lod)"))
+        );
+        let _ = writeln!(s, "}}");
     }
-    Ok(s)
+
+    if o.with_tables {
+        table(s, "LIGHT", "lights", &input.lights, k)?;
+        table(s, "MATERIAL", "materials", &input.materials, k)?;
+    }
+    Ok(())
+}
+
+/// `SHARP_TO_RGB_j` constants: M as k mat4x3 blocks, block j holding columns 4j..4j+3, so
+/// that M * c = sum_j block_j * c_j (a mat4x3 times a vec4 is a vec3).
+fn constant_matrix(s: &mut String, input: &CodegenInput) -> Result<(), CodegenError> {
+    let m = input.m();
+    let k = vec4_count(m);
+    let columns: Vec<[f64; 3]> = (0..4 * k)
+        .map(|c| {
+            if c < m {
+                [input.to_rgb[0][c], input.to_rgb[1][c], input.to_rgb[2][c]]
+            } else {
+                [0.0; 3]
+            }
+        })
+        .collect();
+    for j in 0..k {
+        let _ = writeln!(
+            s,
+            "// Columns {}..{} of M ({} from sharp coefficients); zero columns pad past m.",
+            4 * j,
+            4 * j + 3,
+            comment_text(&input.space)
+        );
+        let _ = writeln!(s, "const SHARP_TO_RGB_{j}: mat4x3<f32> = mat4x3<f32>(");
+        for c in 4 * j..4 * j + 4 {
+            let lits = columns[c]
+                .iter()
+                .enumerate()
+                .map(|(r, v)| f32_literal(*v, &format!("M[{r}][{c}]")))
+                .collect::<Result<Vec<_>, _>>()?;
+            let _ = writeln!(s, "    vec3<f32>({}),", lits.join(", "));
+        }
+        let _ = writeln!(s, ");");
+    }
+    s.push('\n');
+    Ok(())
 }
 
 fn table(
@@ -151,7 +272,7 @@ fn table(
         return Ok(());
     }
     let names: Vec<String> = entries.iter().map(|e| e.name.clone()).collect();
-    for (i, id) in unique_constants(&format!("SHARP_{kind}"), &names)
+    for (i, id) in unique_constants(&format!("SHARP_{kind}"), &names, &generated_names())
         .iter()
         .enumerate()
     {

@@ -4,8 +4,8 @@
 
 mod common;
 
-use common::fixture;
-use sharp_codegen::{CodegenInput, GlslVersion, Language, NamedCoefficients, generate};
+use common::{const_values, expected_matrix_block, expected_table, fixture};
+use sharp_codegen::{CodegenInput, GlslVersion, Language, generate};
 use std::process::Command;
 
 const MS: [usize; 8] = [1, 3, 4, 5, 8, 9, 12, 16];
@@ -28,73 +28,6 @@ fn parse_glsl(src: &str, stage: naga::ShaderStage, what: &str) -> naga::Module {
     naga::front::glsl::Frontend::default()
         .parse(&naga::front::glsl::Options::from(stage), src)
         .unwrap_or_else(|e| panic!("{what}: {}\n{src}", e.emit_to_string(src)))
-}
-
-/// All f32 leaves of a constant's initialiser, in declaration order.
-fn const_values(module: &naga::Module, name: &str) -> Vec<f32> {
-    fn walk(module: &naga::Module, h: naga::Handle<naga::Expression>, out: &mut Vec<f32>) {
-        match &module.global_expressions[h] {
-            naga::Expression::Literal(naga::Literal::F32(v)) => out.push(*v),
-            naga::Expression::Compose { components, .. } => {
-                for c in components {
-                    walk(module, *c, out);
-                }
-            }
-            naga::Expression::ZeroValue(ty) => {
-                // A zero vec4 / vec3 (naga folds all-zero constructors).
-                let n = match &module.types[*ty].inner {
-                    naga::TypeInner::Vector { size, .. } => *size as usize,
-                    other => panic!("unexpected zero value of {other:?}"),
-                };
-                out.extend(std::iter::repeat_n(0.0, n));
-            }
-            naga::Expression::Splat { size, value } => {
-                let mut v = Vec::new();
-                walk(module, *value, &mut v);
-                for _ in 0..*size as usize {
-                    out.extend(&v);
-                }
-            }
-            other => panic!("unexpected constant expression {other:?}"),
-        }
-    }
-    let (_, c) = module
-        .constants
-        .iter()
-        .find(|(_, c)| c.name.as_deref() == Some(name))
-        .unwrap_or_else(|| panic!("constant {name} not found"));
-    let mut out = Vec::new();
-    walk(module, c.init, &mut out);
-    out
-}
-
-/// What the compiler should have read: M column by column (zero-padded), and each table
-/// entry's packed coefficients.
-fn expected_matrix_block(input: &CodegenInput, j: usize) -> Vec<f32> {
-    let m = input.m();
-    let mut out = Vec::new();
-    for c in 4 * j..4 * j + 4 {
-        for r in 0..3 {
-            out.push(if c < m {
-                input.to_rgb[r][c] as f32
-            } else {
-                0.0
-            });
-        }
-    }
-    out
-}
-
-fn expected_table(entries: &[NamedCoefficients]) -> Vec<f32> {
-    entries
-        .iter()
-        .flat_map(|e| {
-            sharp_codegen::pack(&e.coefficients)
-                .into_iter()
-                .flatten()
-                .map(|v| v as f32)
-        })
-        .collect()
 }
 
 fn check_constants(module: &naga::Module, input: &CodegenInput, what: &str) {
