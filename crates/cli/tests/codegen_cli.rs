@@ -365,12 +365,13 @@ fn uniform_blob_and_include_flags() {
     let bytes = std::fs::read(&blob).unwrap();
     let m = j["m"].as_u64().unwrap() as usize;
     let k = m.div_ceil(4);
-    assert_eq!(bytes.len(), 64 * k + 16);
+    assert_eq!(bytes.len(), 16 + 48 * k);
     let f = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
     let rows = &j["to_rgb"]["srgb-linear"];
     for c in 0..m {
         for r in 0..3 {
-            assert_eq!(f(16 * c + 4 * r), rows[r][c].as_f64().unwrap() as f32);
+            let at = 16 + 16 * (3 * (c / 4) + r) + 4 * (c % 4);
+            assert_eq!(f(at), rows[r][c].as_f64().unwrap() as f32);
         }
     }
     let (_, lights, materials) = expected_from_json(&j, "srgb-linear");

@@ -10,10 +10,11 @@ use crate::packing::{pack, vec4_count};
 /// Version of the `SharpUniforms` layout, stored in `info.x` of the blob.
 pub const UNIFORM_LAYOUT_VERSION: u32 = 1;
 
-/// Size in bytes of the `SharpUniforms` block for `k` vec4s: k `mat4x3` (4 columns of a vec3
-/// padded to 16 bytes: 64 bytes each, in std140 and in WGSL's uniform layout) and a `uvec4`.
+/// Size in bytes of the `SharpUniforms` block for `k` vec4s: a `uvec4`, then 3k `vec4` rows.
+/// Only `vec4`s, so std140, WGSL's uniform layout and HLSL cbuffer packing (naga's, DXC's and
+/// glslang's) agree: no matrix padding or packing rule can differ.
 pub fn uniform_blob_len(k: usize) -> usize {
-    64 * k + 16
+    16 + 48 * k
 }
 
 /// The f32 a shader would hold for `value` (subnormals flushed, `-0` as `0`), or the error the
@@ -24,24 +25,25 @@ fn f32_of(value: f64, what: &str) -> Result<f32, CodegenError> {
     text.parse::<f32>().map_err(|e| CodegenError::Shape(format!("{what}: {e}")))
 }
 
-/// The bytes of `SharpUniforms` for `input` (the `--uniform-blob` file): for j in 0..k, for
-/// column c in 4j..4j+3, rows 0..2 of M's column c (zero past m) and 4 bytes of padding; then
-/// (layout version, m, k, 0) as u32. Upload it to the uniform buffer the generated
-/// `sharp_uniforms` binding names.
+/// The bytes of `SharpUniforms` for `input` (the `--uniform-blob` file): (layout version, m, k,
+/// 0) as u32; then for block j in 0..k and row r in 0..3 a vec4 holding M[r][4j..4j+4] (zero
+/// past m), element 3j + r at byte 16 + 16 (3j + r). Upload it to the uniform buffer the
+/// generated `sharp_uniforms` binding names.
 pub fn uniform_blob(input: &CodegenInput) -> Result<Vec<u8>, CodegenError> {
     input.validate()?;
     let m = input.m();
     let k = vec4_count(m);
     let mut out = Vec::with_capacity(uniform_blob_len(k));
-    for c in 0..4 * k {
-        for r in 0..3 {
-            let v = if c < m { input.to_rgb[r][c] } else { 0.0 };
-            out.extend(f32_of(v, &format!("M[{r}][{c}]"))?.to_le_bytes());
-        }
-        out.extend(0f32.to_le_bytes());
-    }
     for v in [UNIFORM_LAYOUT_VERSION, m as u32, k as u32, 0] {
         out.extend(v.to_le_bytes());
+    }
+    for j in 0..k {
+        for r in 0..3 {
+            for c in 4 * j..4 * j + 4 {
+                let v = if c < m { input.to_rgb[r][c] } else { 0.0 };
+                out.extend(f32_of(v, &format!("M[{r}][{c}]"))?.to_le_bytes());
+            }
+        }
     }
     debug_assert_eq!(out.len(), uniform_blob_len(k));
     Ok(out)

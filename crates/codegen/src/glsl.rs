@@ -125,8 +125,8 @@ pub(crate) fn generate(
             );
             let _ = writeln!(
                 s,
-                "// M in {k} mat4x3 blocks (block j: columns 4j..4j+3, zero past m), then \
-                 (layout version, m, vec4 count, 0). {} bytes.",
+                "// (layout version, m, vec4 count, 0), then the rows of M in {k} blocks: element \
+                 3j + r = row r, columns 4j..4j+3 (zero past m). {} bytes.",
                 crate::uniform_blob_len(k)
             );
             // ES 3.00 has no binding qualifier (glUniformBlockBinding sets it); desktop GLSL
@@ -137,13 +137,11 @@ pub(crate) fn generate(
                 (GlslVersion::Core450, g) => format!("std140, set = {g}, binding = {binding}"),
             };
             let _ = writeln!(s, "layout({layout}) uniform SharpUniformBlock {{");
-            let _ = writeln!(s, "    mat4x3 to_rgb[{k}];");
             let _ = writeln!(s, "    uvec4 info;");
+            let _ = writeln!(s, "    vec4 to_rgb[{}];", 3 * k);
             let _ = writeln!(s, "}} sharp_uniforms;");
             s.push('\n');
-            (0..k)
-                .map(|j| format!("sharp_uniforms.to_rgb[{j}] * c.c{j}"))
-                .collect()
+            crate::wgsl::uniform_terms(k, "vec3")
         }
     };
 
@@ -196,7 +194,7 @@ pub(crate) fn generate(
         comment_text(&input.space)
     );
     let _ = writeln!(s, "vec3 sharp_to_rgb(SharpCoefficients c) {{");
-    let _ = writeln!(s, "    return {};", matrix_terms.join(" + "));
+    let _ = writeln!(s, "    return {};", matrix_terms.join("\n        + "));
     let _ = writeln!(s, "}}");
 
     if o.texture_fetch {

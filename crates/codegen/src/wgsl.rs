@@ -106,22 +106,20 @@ fn body(s: &mut String, input: &CodegenInput, o: &Options) -> Result<(), Codegen
             );
             let _ = writeln!(
                 s,
-                "// M in {k} mat4x3 blocks (block j: columns 4j..4j+3, zero past m), then \
-                 (layout version, m, vec4 count, 0). {} bytes.",
+                "// (layout version, m, vec4 count, 0), then the rows of M in {k} blocks: element \
+                 3j + r = row r, columns 4j..4j+3 (zero past m). {} bytes.",
                 crate::uniform_blob_len(k)
             );
             let _ = writeln!(s, "struct SharpUniforms {{");
-            let _ = writeln!(s, "    to_rgb: array<mat4x3<f32>, {k}>,");
             let _ = writeln!(s, "    info: vec4<u32>,");
+            let _ = writeln!(s, "    to_rgb: array<vec4<f32>, {}>,", 3 * k);
             let _ = writeln!(s, "}}");
             let _ = writeln!(
                 s,
                 "@group({group}) @binding({binding}) var<uniform> sharp_uniforms: SharpUniforms;"
             );
             s.push('\n');
-            (0..k)
-                .map(|j| format!("sharp_uniforms.to_rgb[{j}] * c.c{j}"))
-                .collect()
+            uniform_terms(k, "vec3<f32>")
         }
     };
 
@@ -174,7 +172,7 @@ fn body(s: &mut String, input: &CodegenInput, o: &Options) -> Result<(), Codegen
         comment_text(&input.space)
     );
     let _ = writeln!(s, "fn sharp_to_rgb(c: SharpCoefficients) -> vec3<f32> {{");
-    let _ = writeln!(s, "    return {};", matrix_terms.join(" + "));
+    let _ = writeln!(s, "    return {};", matrix_terms.join("\n        + "));
     let _ = writeln!(s, "}}");
 
     if o.texture_fetch {
@@ -214,6 +212,19 @@ fn body(s: &mut String, input: &CodegenInput, o: &Options) -> Result<(), Codegen
         table(s, "MATERIAL", "materials", &input.materials, k)?;
     }
     Ok(())
+}
+
+/// The terms of `sharp_to_rgb` in uniform mode, one per vec4 block: three dot products with the
+/// rows of M (`vec3_type` is `vec3<f32>` or `vec3`).
+pub(crate) fn uniform_terms(k: usize, vec3_type: &str) -> Vec<String> {
+    (0..k)
+        .map(|j| {
+            let dots: Vec<String> = (0..3)
+                .map(|r| format!("dot(sharp_uniforms.to_rgb[{}], c.c{j})", 3 * j + r))
+                .collect();
+            format!("{vec3_type}({})", dots.join(", "))
+        })
+        .collect()
 }
 
 /// `SHARP_TO_RGB_j` constants: M as k mat4x3 blocks, block j holding columns 4j..4j+3, so

@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::gpu::{BufferRun, GpuRun, run_jobs_spirv, run_pipeline_once};
+use common::gpu::{BufferRun, run_pipeline_once};
 use common::{NO_SECOND, const_values, expected_matrix_block, expected_table, fixture};
 use sharp_codegen::{
     CodegenInput, GlslVersion, Language, MatrixSource, Options, generate_with, table_blob,
@@ -94,7 +94,12 @@ fn glsl_include_mode_has_no_version_and_is_guarded() {
                 },
             )
             .unwrap();
-            assert!(!text.contains("#version") && !text.contains("precision "));
+            assert!(
+                !text
+                    .lines()
+                    .any(|l| l.starts_with("#version") || l.starts_with("precision")),
+                "{version:?}"
+            );
             for name in ["SharpCoefficients", "sharp_mul", "sharp_add", "sharp_scale", "sharp_to_rgb"] {
                 assert!(text.contains(name), "{name}");
             }
@@ -120,14 +125,7 @@ fn glslang_compiles_include_directive_for_450_and_es_300() {
     }
     let input = fixture::input(6, true);
     let dir = tempfile::tempdir().unwrap();
-    for (version, head, args) in [
-        (GlslVersion::Core450, "#version 450\n", &["-V"][..]),
-        (
-            GlslVersion::Es300,
-            "#version 300 es\n#extension GL_GOOGLE_include_directive : require\nprecision highp float;\nprecision highp int;\n",
-            &[][..],
-        ),
-    ] {
+    for version in [GlslVersion::Core450, GlslVersion::Es300] {
         let text = generate_with(
             &input,
             &Options {
@@ -139,22 +137,26 @@ fn glslang_compiles_include_directive_for_450_and_es_300() {
         )
         .unwrap();
         std::fs::write(dir.path().join("sharp.glsl"), &text).unwrap();
-        let head = if version == GlslVersion::Core450 {
-            format!("{head}#extension GL_GOOGLE_include_directive : require\n")
-        } else {
-            format!("{head}precision highp sampler2DArray;\n")
-        };
-        let main = format!(
-            "{head}#include \"sharp.glsl\"\n#include \"sharp.glsl\"\nuniform highp sampler2DArray coeffs;\n{}",
-            common::glsl_fragment(2).replace(
-                "SharpCoefficients e = ",
-                "SharpCoefficients t = sharp_add(sharp_fetch(coeffs, ivec2(0), 0), sharp_sample(coeffs, vec2(0.5), 0.0));\n    SharpCoefficients e = sharp_mul(t, SHARP_MATERIALS[SHARP_MATERIAL_COUNT - 1u]);\n    e = "
-            )
+        let body = common::glsl_fragment(2).replace(
+            "SharpCoefficients e = ",
+            "SharpCoefficients t = sharp_add(sharp_fetch(coeffs, ivec2(0), 0), sharp_sample(coeffs, vec2(0.5), 0.0));\n    SharpCoefficients e = sharp_mul(t, SHARP_MATERIALS[SHARP_MATERIAL_COUNT - 1u]);\n    e = ",
         );
-        let main = if version == GlslVersion::Core450 {
-            main.replace("uniform highp", "layout(binding = 0) uniform highp")
-        } else {
-            main
+        let (main, args): (String, &[&str]) = match version {
+            // A real `#include` (twice: the guard keeps one copy), compiled to Vulkan SPIR-V.
+            GlslVersion::Core450 => (
+                format!(
+                    "#version 450\n#extension GL_GOOGLE_include_directive : require\n#include \"sharp.glsl\"\n#include \"sharp.glsl\"\nlayout(binding = 0) uniform highp sampler2DArray coeffs;\n{body}"
+                ),
+                &["-V"],
+            ),
+            // glslang resolves #include only when it generates SPIR-V, which its ES 300
+            // profile cannot: paste the file twice, as an engine's own include step would.
+            GlslVersion::Es300 => (
+                format!(
+                    "#version 300 es\nprecision highp float;\nprecision highp int;\nprecision highp sampler2DArray;\n{text}{text}uniform highp sampler2DArray coeffs;\n{body}"
+                ),
+                &[],
+            ),
         };
         std::fs::write(dir.path().join("main.frag"), main).unwrap();
         run_tool(dir.path(), "glslangValidator", &[args, &["main.frag"]].concat());
@@ -184,10 +186,12 @@ fn wgsl_include_mode_is_a_module_without_entry_points_to_concatenate() {
     check_tables(&module, &input, "WGSL include");
 }
 
-/// The kernel of `common::WGSL_KERNEL` in HLSL, with Vulkan bindings for glslang.
+/// The buffer kernel in HLSL, Vulkan bindings for glslang: jobs (t0), output (u1), the
+/// table blob (t3); `ALPHA` is replaced by an expression for m.
 const HLSL_KERNEL: &str = r#"
 [[vk::binding(0, 0)]] StructuredBuffer<uint4> jobs : register(t0);
 [[vk::binding(1, 0)]] RWStructuredBuffer<float4> out_rgb : register(u1);
+[[vk::binding(3, 0)]] StructuredBuffer<SharpCoefficients> sharp_table : register(t3);
 
 [numthreads(64, 1, 1)]
 void main(uint3 gid : SV_DispatchThreadID) {
@@ -199,19 +203,51 @@ void main(uint3 gid : SV_DispatchThreadID) {
         return;
     }
     uint4 job = jobs[i];
-    SharpCoefficients c = sharp_mul(SHARP_LIGHTS[job.x], SHARP_MATERIALS[job.y]);
+    SharpCoefficients c = sharp_mul(sharp_table[job.x], sharp_table[job.y]);
     if (job.z != 0xffffffffu) {
-        c = sharp_mul(c, SHARP_MATERIALS[job.z]);
+        c = sharp_mul(c, sharp_table[job.z]);
     }
     if (job.w == 1u) {
         c = sharp_add(sharp_scale(c, 0.25), sharp_scale(c, 0.75));
     }
-    out_rgb[i] = float4(sharp_to_rgb(c), 0.0);
+    out_rgb[i] = float4(sharp_to_rgb(c), ALPHA);
 }
 "#;
 
-/// HLSL (naga's translation) -> glslang's HLSL front end -> SPIR-V -> spirv-val, then run on
-/// wgpu and compared with the f64 reference M (e .* s [.* s2]).
+/// Compiles `hlsl` + the kernel with glslang's HLSL front end; spirv-val when installed.
+fn compile_hlsl(hlsl: &str, alpha: &str, spirv_val: bool) -> Vec<u32> {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("sharp.hlsl"), hlsl).unwrap();
+    std::fs::write(
+        dir.path().join("kernel.hlsl"),
+        format!(
+            "#include \"sharp.hlsl\"\n#include \"sharp.hlsl\"\n{}",
+            HLSL_KERNEL.replace("ALPHA", alpha)
+        ),
+    )
+    .unwrap();
+    run_tool(
+        dir.path(),
+        "glslangValidator",
+        &[
+            "-D", "-V", "--hlsl-offsets", "-S", "comp", "-e", "main", "kernel.hlsl", "-o", "kernel.spv",
+        ],
+    );
+    if spirv_val {
+        run_tool(dir.path(), "spirv-val", &["--target-env", "vulkan1.1", "kernel.spv"]);
+    }
+    let bytes = std::fs::read(dir.path().join("kernel.spv")).unwrap();
+    bytes
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect()
+}
+
+/// HLSL (naga's translation, `#include`d twice) -> glslang's HLSL front end -> SPIR-V ->
+/// spirv-val. The constants mode is compiled; the uniform mode is also run on wgpu as ONE
+/// pipeline for two bundles (blobs only change) against each bundle's f64 reference.
+/// glslang rejects naga's HLSL array constructors of `--with-tables` ("Recursion detected"),
+/// so tables are read from the table blob here.
 #[test]
 fn hlsl_compiles_in_glslang_validates_in_spirv_val_and_runs_on_gpu() {
     if !tool("glslangValidator", "glslang-tools") {
@@ -219,52 +255,53 @@ fn hlsl_compiles_in_glslang_validates_in_spirv_val_and_runs_on_gpu() {
     }
     let spirv_val = tool("spirv-val", "spirv-tools");
     for m in [3, 6, 9] {
-        let input = fixture::input(m, true);
-        let hlsl = generate_with(
-            &input,
-            &Options {
-                include: true,
-                with_tables: true,
-                ..opts(Language::Hlsl)
-            },
-        )
-        .unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        std::fs::write(dir.path().join("sharp.hlsl"), &hlsl).unwrap();
-        std::fs::write(
-            dir.path().join("kernel.hlsl"),
-            format!("#include \"sharp.hlsl\"\n#include \"sharp.hlsl\"\n{HLSL_KERNEL}"),
-        )
-        .unwrap();
-        run_tool(
-            dir.path(),
-            "glslangValidator",
-            &["-D", "-V", "-S", "comp", "-e", "main", "kernel.hlsl", "-o", "kernel.spv"],
+        let a = fixture::input(m, true);
+        let mut b = fixture::input(m, false);
+        b.to_rgb.swap(0, 2);
+        let include = Options {
+            include: true,
+            ..opts(Language::Hlsl)
+        };
+        compile_hlsl(&generate_with(&a, &include).unwrap(), "float(SHARP_M)", spirv_val);
+        let uniform = Options {
+            matrix: MatrixSource::Uniform { group: 0, binding: 2 },
+            ..include
+        };
+        let words = compile_hlsl(
+            &generate_with(&a, &uniform).unwrap(),
+            "float(sharp_uniforms.info.y)",
+            spirv_val,
         );
-        if spirv_val {
-            run_tool(dir.path(), "spirv-val", &["--target-env", "vulkan1.1", "kernel.spv"]);
-        }
-        let bytes = std::fs::read(dir.path().join("kernel.spv")).unwrap();
-        let words: Vec<u32> = bytes
-            .chunks_exact(4)
-            .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        let inputs = [&a, &b];
+        let jobs: Vec<Vec<[u32; 4]>> = inputs.iter().map(|i| common::jobs(i, 100)).collect();
+        let gpu_jobs: Vec<Vec<[u32; 4]>> =
+            inputs.iter().zip(&jobs).map(|(i, j)| table_jobs(i, j)).collect();
+        let uniforms: Vec<Vec<u8>> = inputs.iter().map(|i| uniform_blob(i).unwrap()).collect();
+        let tables: Vec<Vec<u8>> = inputs.iter().map(|i| table_blob(i).unwrap()).collect();
+        let runs: Vec<BufferRun> = (0..2)
+            .map(|r| BufferRun {
+                jobs: &gpu_jobs[r],
+                uniform: &uniforms[r],
+                table: &tables[r],
+            })
             .collect();
-        let jobs = common::jobs(&input, 100);
-        match run_jobs_spirv(&words, &jobs).unwrap_or_else(|e| panic!("HLSL m={m}: {e}")) {
-            GpuRun::NoAdapter => {
-                println!("SKIPPED: no wgpu adapter (HLSL execution)");
-                return;
-            }
-            GpuRun::Output(out, adapter) => {
-                let (err, _) = common::max_relative_error(&input, &jobs, &out);
-                println!(
-                    "HLSL m={m} (naga HLSL -> glslang -> SPIR-V -> {adapter}): {} jobs, max relative error {err:.3e}",
-                    jobs.len()
-                );
-                assert!(err <= 1e-5, "HLSL m={m}: {err:e}");
-            }
+        let Some(outputs) = run_pipeline_once(wgpu::ShaderSource::SpirV(words.as_slice().into()), &runs)
+            .unwrap_or_else(|e| panic!("HLSL m={m}: {e}"))
+        else {
+            println!("SKIPPED: no wgpu adapter (HLSL execution)");
+            return;
+        };
+        for (r, input) in inputs.iter().enumerate() {
+            let (err, _) = common::max_relative_error(input, &jobs[r], &outputs[r]);
+            assert!(outputs[r].iter().all(|o| o[3] == m as f32));
+            println!(
+                "HLSL uniform mode m={m}, bundle {r} (naga HLSL -> glslang -> SPIR-V -> wgpu, one pipeline): {} jobs, max relative error {err:.3e}",
+                jobs[r].len()
+            );
+            assert!(err <= 1e-5, "HLSL m={m} bundle {r}: {err:e}");
         }
     }
+    println!("glslangValidator (HLSL front end) compiled naga's HLSL{}", if spirv_val { "; spirv-val accepted the SPIR-V" } else { "" });
 }
 
 /// No Metal compiler installs here: the MSL is naga's translation of a module naga validated;
@@ -348,21 +385,21 @@ fn uniform_layout_is_what_naga_computes_for_wgsl_and_std140() {
             };
             assert_eq!(*span as usize, uniform_blob_len(k), "{what} m={m}");
             assert_eq!(members[0].offset, 0);
-            assert_eq!(members[1].offset as usize, 64 * k, "{what}");
-            assert_eq!(layouter[members[0].ty].size as usize, 64 * k, "{what}");
+            assert_eq!(members[1].offset, 16, "{what}");
+            assert_eq!(layouter[members[1].ty].size as usize, 48 * k, "{what}");
         }
         let blob = uniform_blob(&input).unwrap();
         assert_eq!(blob.len(), uniform_blob_len(k));
-        // Column c of M at 16 c (rows 0..2, then padding); info at 64 k.
+        // info at 0; M[r][c] in element 3 (c / 4) + r, lane c % 4.
         let f = |o: usize| f32::from_le_bytes(blob[o..o + 4].try_into().unwrap());
         let u = |o: usize| u32::from_le_bytes(blob[o..o + 4].try_into().unwrap());
         for c in 0..4 * k {
             for r in 0..3 {
                 let want = if c < m { input.to_rgb[r][c] as f32 } else { 0.0 };
-                assert_eq!(f(16 * c + 4 * r), want);
+                assert_eq!(f(16 + 16 * (3 * (c / 4) + r) + 4 * (c % 4)), want);
             }
         }
-        assert_eq!([u(64 * k), u(64 * k + 4), u(64 * k + 8)], [1, m as u32, k as u32]);
+        assert_eq!([u(0), u(4), u(8), u(12)], [1, m as u32, k as u32, 0]);
     }
 }
 
@@ -465,7 +502,7 @@ fn one_pipeline_renders_two_bundles_from_their_blobs() {
                 table: &tables[r],
             })
             .collect();
-        let Some(outputs) = run_pipeline_once(&wgsl, &runs).unwrap_or_else(|e| panic!("{lang:?}: {e}")) else {
+        let Some(outputs) = run_pipeline_once(wgpu::ShaderSource::Wgsl(wgsl.as_str().into()), &runs).unwrap_or_else(|e| panic!("{lang:?}: {e}")) else {
             println!("SKIPPED: no wgpu adapter (uniform layout)");
             return;
         };

@@ -137,10 +137,13 @@ pub struct BufferRun<'a> {
     pub table: &'a [u8],
 }
 
-/// Compiles `wgsl` into ONE compute pipeline, then dispatches it once per run with that run's
+/// Compiles `source` into ONE compute pipeline, then dispatches it once per run with that run's
 /// buffers (bindings 0..3 of group 0; output vec4<f32> per job at binding 1). Returns the
 /// outputs in run order.
-pub fn run_pipeline_once(wgsl: &str, runs: &[BufferRun<'_>]) -> Result<Option<Vec<Vec<[f32; 4]>>>, String> {
+pub fn run_pipeline_once(
+    source: wgpu::ShaderSource<'_>,
+    runs: &[BufferRun<'_>],
+) -> Result<Option<Vec<Vec<[f32; 4]>>>, String> {
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
         // SAFETY: as in run_jobs.
         unsafe { std::env::set_var("XDG_RUNTIME_DIR", "/tmp") };
@@ -161,7 +164,7 @@ pub fn run_pipeline_once(wgsl: &str, runs: &[BufferRun<'_>]) -> Result<Option<Ve
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("sharp uniform"),
-            source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+            source,
         });
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("one pipeline"),
