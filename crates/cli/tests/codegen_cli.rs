@@ -290,7 +290,9 @@ fn hostile_bundle_file_names_stay_inside_comments() {
         "a */ fn attacker() {} /*",
     ] {
         let bundle = dir.path().join(format!("{stem}.sharp"));
-        sharp_bundle::example_bundle().write_atomic(&bundle).unwrap();
+        sharp_bundle::example_bundle()
+            .write_atomic(&bundle)
+            .unwrap();
         for lang in ["wgsl", "glsl", "hlsl", "msl"] {
             let out_path = dir.path().join(format!("out.{lang}"));
             let r = sharp(&[
@@ -308,9 +310,15 @@ fn hostile_bundle_file_names_stay_inside_comments() {
                 assert!(line.bytes().all(|b| (0x20..=0x7e).contains(&b)), "{line:?}");
                 assert!(!line.ends_with('\\') && !line.contains("*/"), "{line:?}");
                 let code = line.split("//").next().unwrap();
-                assert!(!code.to_ascii_lowercase().contains("attacker"), "{lang}: {line}");
+                assert!(
+                    !code.to_ascii_lowercase().contains("attacker"),
+                    "{lang}: {line}"
+                );
             }
-            assert!(text.contains("// bundle:          ex\\u{2028}fn attacker()") || !stem.contains('\u{2028}'));
+            assert!(
+                text.contains("// bundle:          ex\\u{2028}fn attacker()")
+                    || !stem.contains('\u{2028}')
+            );
             let module = match lang {
                 "wgsl" => naga::front::wgsl::parse_str(&text).unwrap(),
                 "glsl" => {
@@ -327,7 +335,14 @@ fn hostile_bundle_file_names_stay_inside_comments() {
                 _ => continue,
             };
             check_module(&module, &j, "srgb-linear");
-            assert_eq!(module.functions.len(), 4, "{lang}: extra functions");
+            // The generator's four functions (and, from GLSL, the wrapper's `main`).
+            let functions: Vec<_> = module
+                .functions
+                .iter()
+                .filter_map(|(_, f)| f.name.clone())
+                .filter(|f| f != "main")
+                .collect();
+            assert_eq!(functions.len(), 4, "{lang}: extra functions {functions:?}");
         }
     }
 }

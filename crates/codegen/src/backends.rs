@@ -33,8 +33,14 @@ pub(crate) fn generate(input: &CodegenInput, o: &Options) -> Result<String, Code
         },
     )?;
     let (name, dialect) = match o.language {
-        Language::Hlsl => ("HLSL", "HLSL shader model 5.1, translated by naga 30 from the WGSL"),
-        _ => ("MSL", "Metal Shading Language 1.0, translated by naga 30 from the WGSL"),
+        Language::Hlsl => (
+            "HLSL",
+            "HLSL shader model 5.1, translated by naga 30 from the WGSL",
+        ),
+        _ => (
+            "MSL",
+            "Metal Shading Language 1.0, translated by naga 30 from the WGSL",
+        ),
     };
     let (module, info) = wgsl_module(&wgsl, name)?;
     let fail = |message: String| CodegenError::Translation {

@@ -22,7 +22,8 @@ pub fn uniform_blob_len(k: usize) -> usize {
 fn f32_of(value: f64, what: &str) -> Result<f32, CodegenError> {
     let text = f32_literal(value, what)?;
     // f32_literal prints 9 significant digits, which parse back to exactly the same f32.
-    text.parse::<f32>().map_err(|e| CodegenError::Shape(format!("{what}: {e}")))
+    text.parse::<f32>()
+        .map_err(|e| CodegenError::Shape(format!("{what}: {e}")))
 }
 
 /// The bytes of `SharpUniforms` for `input` (the `--uniform-blob` file): (layout version, m, k,

@@ -5,11 +5,11 @@
 
 use crate::header::header_lines;
 use crate::identifier::{comment_text, generated_names, unique_constants};
-use crate::wgsl::mode_notes;
-use crate::{CodegenError, Language, MatrixSource, Options};
 use crate::input::{CodegenInput, NamedCoefficients};
 use crate::literal::f32_literal;
 use crate::packing::{pack, vec4_count};
+use crate::wgsl::mode_notes;
+use crate::{CodegenError, Language, MatrixSource, Options};
 use std::fmt::Write;
 
 /// Which GLSL dialect the `#version` line declares.
@@ -111,7 +111,9 @@ pub(crate) fn generate(
     let matrix_terms: Vec<String> = match o.matrix {
         MatrixSource::Constants => {
             constant_matrix(&mut s, input)?;
-            (0..k).map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}")).collect()
+            (0..k)
+                .map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}"))
+                .collect()
         }
         MatrixSource::Uniform { group, binding } => {
             let _ = writeln!(

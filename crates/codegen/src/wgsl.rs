@@ -92,7 +92,9 @@ fn body(s: &mut String, input: &CodegenInput, o: &Options) -> Result<(), Codegen
     let matrix_terms: Vec<String> = match o.matrix {
         MatrixSource::Constants => {
             constant_matrix(s, input)?;
-            (0..k).map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}")).collect()
+            (0..k)
+                .map(|j| format!("SHARP_TO_RGB_{j} * c.c{j}"))
+                .collect()
         }
         MatrixSource::Uniform { group, binding } => {
             let _ = writeln!(

@@ -72,7 +72,10 @@ fn check_tables(module: &naga::Module, input: &CodegenInput, what: &str) {
             "{what}: block {j}"
         );
     }
-    assert_eq!(const_values(module, "SHARP_LIGHTS"), expected_table(&input.lights));
+    assert_eq!(
+        const_values(module, "SHARP_LIGHTS"),
+        expected_table(&input.lights)
+    );
     assert_eq!(
         const_values(module, "SHARP_MATERIALS"),
         expected_table(&input.materials)
@@ -100,16 +103,19 @@ fn glsl_include_mode_has_no_version_and_is_guarded() {
                     .any(|l| l.starts_with("#version") || l.starts_with("precision")),
                 "{version:?}"
             );
-            for name in ["SharpCoefficients", "sharp_mul", "sharp_add", "sharp_scale", "sharp_to_rgb"] {
+            for name in [
+                "SharpCoefficients",
+                "sharp_mul",
+                "sharp_add",
+                "sharp_scale",
+                "sharp_to_rgb",
+            ] {
                 assert!(text.contains(name), "{name}");
             }
             if version == GlslVersion::Core450 {
                 // Included twice (as an engine's shader graph may): the guard keeps one copy,
                 // naga validates it and reads the bundle's constants back.
-                let frag = format!(
-                    "#version 450\n{text}{text}{}",
-                    common::glsl_fragment(k)
-                );
+                let frag = format!("#version 450\n{text}{text}{}", common::glsl_fragment(k));
                 let module = parse_glsl(&frag, naga::ShaderStage::Fragment);
                 validate(&module, "GLSL include x2");
                 check_tables(&module, &input, "GLSL include");
@@ -159,9 +165,15 @@ fn glslang_compiles_include_directive_for_450_and_es_300() {
             ),
         };
         std::fs::write(dir.path().join("main.frag"), main).unwrap();
-        run_tool(dir.path(), "glslangValidator", &[args, &["main.frag"]].concat());
+        run_tool(
+            dir.path(),
+            "glslangValidator",
+            &[args, &["main.frag"]].concat(),
+        );
     }
-    println!("glslangValidator compiled #include \"sharp.glsl\" (twice, guarded) for GLSL 450 (SPIR-V) and ES 3.00");
+    println!(
+        "glslangValidator compiled #include \"sharp.glsl\" (twice, guarded) for GLSL 450 (SPIR-V) and ES 3.00"
+    );
 }
 
 #[test]
@@ -230,11 +242,24 @@ fn compile_hlsl(hlsl: &str, alpha: &str, spirv_val: bool) -> Vec<u32> {
         dir.path(),
         "glslangValidator",
         &[
-            "-D", "-V", "--hlsl-offsets", "-S", "comp", "-e", "main", "kernel.hlsl", "-o", "kernel.spv",
+            "-D",
+            "-V",
+            "--hlsl-offsets",
+            "-S",
+            "comp",
+            "-e",
+            "main",
+            "kernel.hlsl",
+            "-o",
+            "kernel.spv",
         ],
     );
     if spirv_val {
-        run_tool(dir.path(), "spirv-val", &["--target-env", "vulkan1.1", "kernel.spv"]);
+        run_tool(
+            dir.path(),
+            "spirv-val",
+            &["--target-env", "vulkan1.1", "kernel.spv"],
+        );
     }
     let bytes = std::fs::read(dir.path().join("kernel.spv")).unwrap();
     bytes
@@ -262,9 +287,16 @@ fn hlsl_compiles_in_glslang_validates_in_spirv_val_and_runs_on_gpu() {
             include: true,
             ..opts(Language::Hlsl)
         };
-        compile_hlsl(&generate_with(&a, &include).unwrap(), "float(SHARP_M)", spirv_val);
+        compile_hlsl(
+            &generate_with(&a, &include).unwrap(),
+            "float(SHARP_M)",
+            spirv_val,
+        );
         let uniform = Options {
-            matrix: MatrixSource::Uniform { group: 0, binding: 2 },
+            matrix: MatrixSource::Uniform {
+                group: 0,
+                binding: 2,
+            },
             ..include
         };
         let words = compile_hlsl(
@@ -274,8 +306,11 @@ fn hlsl_compiles_in_glslang_validates_in_spirv_val_and_runs_on_gpu() {
         );
         let inputs = [&a, &b];
         let jobs: Vec<Vec<[u32; 4]>> = inputs.iter().map(|i| common::jobs(i, 100)).collect();
-        let gpu_jobs: Vec<Vec<[u32; 4]>> =
-            inputs.iter().zip(&jobs).map(|(i, j)| table_jobs(i, j)).collect();
+        let gpu_jobs: Vec<Vec<[u32; 4]>> = inputs
+            .iter()
+            .zip(&jobs)
+            .map(|(i, j)| table_jobs(i, j))
+            .collect();
         let uniforms: Vec<Vec<u8>> = inputs.iter().map(|i| uniform_blob(i).unwrap()).collect();
         let tables: Vec<Vec<u8>> = inputs.iter().map(|i| table_blob(i).unwrap()).collect();
         let runs: Vec<BufferRun> = (0..2)
@@ -285,8 +320,9 @@ fn hlsl_compiles_in_glslang_validates_in_spirv_val_and_runs_on_gpu() {
                 table: &tables[r],
             })
             .collect();
-        let Some(outputs) = run_pipeline_once(wgpu::ShaderSource::SpirV(words.as_slice().into()), &runs)
-            .unwrap_or_else(|e| panic!("HLSL m={m}: {e}"))
+        let Some(outputs) =
+            run_pipeline_once(wgpu::ShaderSource::SpirV(words.as_slice().into()), &runs)
+                .unwrap_or_else(|e| panic!("HLSL m={m}: {e}"))
         else {
             println!("SKIPPED: no wgpu adapter (HLSL execution)");
             return;
@@ -301,7 +337,14 @@ fn hlsl_compiles_in_glslang_validates_in_spirv_val_and_runs_on_gpu() {
             assert!(err <= 1e-5, "HLSL m={m} bundle {r}: {err:e}");
         }
     }
-    println!("glslangValidator (HLSL front end) compiled naga's HLSL{}", if spirv_val { "; spirv-val accepted the SPIR-V" } else { "" });
+    println!(
+        "glslangValidator (HLSL front end) compiled naga's HLSL{}",
+        if spirv_val {
+            "; spirv-val accepted the SPIR-V"
+        } else {
+            ""
+        }
+    );
 }
 
 /// No Metal compiler installs here: the MSL is naga's translation of a module naga validated;
@@ -319,11 +362,29 @@ fn msl_is_a_translation_of_a_validated_module_whose_spirv_validates() {
         };
         let msl = generate_with(&input, &o).unwrap();
         assert!(msl.contains("#include <metal_stdlib>"));
-        assert!(msl.contains("#ifndef SHARP_MSL_INCLUDED") && msl.trim_end().ends_with("#endif // SHARP_MSL_INCLUDED"));
-        for f in ["struct SharpCoefficients", "sharp_mul(", "sharp_add(", "sharp_scale(", "sharp_to_rgb(", "sharp_fetch(", "SHARP_MATERIALS"] {
+        assert!(
+            msl.contains("#ifndef SHARP_MSL_INCLUDED")
+                && msl.trim_end().ends_with("#endif // SHARP_MSL_INCLUDED")
+        );
+        for f in [
+            "struct SharpCoefficients",
+            "sharp_mul(",
+            "sharp_add(",
+            "sharp_scale(",
+            "sharp_to_rgb(",
+            "sharp_fetch(",
+            "SHARP_MATERIALS",
+        ] {
             assert!(msl.contains(f), "MSL m={m} lacks {f}");
         }
-        let wgsl = generate_with(&input, &Options { language: Language::Wgsl, ..o }).unwrap();
+        let wgsl = generate_with(
+            &input,
+            &Options {
+                language: Language::Wgsl,
+                ..o
+            },
+        )
+        .unwrap();
         let full = format!("{wgsl}{}", common::WGSL_KERNEL);
         let module = parse_wgsl(&full);
         let info = validate(&module, "WGSL for MSL");
@@ -353,7 +414,10 @@ fn uniform_layout_is_what_naga_computes_for_wgsl_and_std140() {
         let input = fixture::input(m, false);
         let k = vec4_count(m);
         let uniform = Options {
-            matrix: MatrixSource::Uniform { group: 1, binding: 5 },
+            matrix: MatrixSource::Uniform {
+                group: 1,
+                binding: 5,
+            },
             ..opts(Language::Wgsl)
         };
         let wgsl = generate_with(&input, &uniform).unwrap();
@@ -395,7 +459,11 @@ fn uniform_layout_is_what_naga_computes_for_wgsl_and_std140() {
         let u = |o: usize| u32::from_le_bytes(blob[o..o + 4].try_into().unwrap());
         for c in 0..4 * k {
             for r in 0..3 {
-                let want = if c < m { input.to_rgb[r][c] as f32 } else { 0.0 };
+                let want = if c < m {
+                    input.to_rgb[r][c] as f32
+                } else {
+                    0.0
+                };
                 assert_eq!(f(16 + 16 * (3 * (c / 4) + r) + 4 * (c % 4)), want);
             }
         }
@@ -453,7 +521,18 @@ void main() {
 fn table_jobs(input: &CodegenInput, jobs: &[[u32; 4]]) -> Vec<[u32; 4]> {
     let nl = input.lights.len() as u32;
     jobs.iter()
-        .map(|j| [j[0], nl + j[1], if j[2] == NO_SECOND { NO_SECOND } else { nl + j[2] }, j[3]])
+        .map(|j| {
+            [
+                j[0],
+                nl + j[1],
+                if j[2] == NO_SECOND {
+                    NO_SECOND
+                } else {
+                    nl + j[2]
+                },
+                j[3],
+            ]
+        })
         .collect()
 }
 
@@ -472,27 +551,42 @@ fn one_pipeline_renders_two_bundles_from_their_blobs() {
         (Language::Glsl(GlslVersion::Core450), GLSL_BUFFER_KERNEL),
     ] {
         let o = Options {
-            matrix: MatrixSource::Uniform { group: 0, binding: 2 },
+            matrix: MatrixSource::Uniform {
+                group: 0,
+                binding: 2,
+            },
             ..opts(lang)
         };
         let text_a = generate_with(&a, &o).unwrap();
         let text_b = generate_with(&b, &o).unwrap();
         // Past the header comment, the shader does not depend on the bundle.
-        let body = |t: &str| t.lines().filter(|l| !l.starts_with("//")).collect::<Vec<_>>().join("\n");
+        let body = |t: &str| {
+            t.lines()
+                .filter(|l| !l.starts_with("//"))
+                .collect::<Vec<_>>()
+                .join("\n")
+        };
         assert_eq!(body(&text_a), body(&text_b), "{lang:?}");
         let wgsl = match lang {
             Language::Wgsl => format!("{text_a}{kernel}"),
             _ => {
                 let module = parse_glsl(&format!("{text_a}{kernel}"), naga::ShaderStage::Compute);
                 let info = validate(&module, "GLSL uniform kernel");
-                naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
-                    .unwrap()
+                naga::back::wgsl::write_string(
+                    &module,
+                    &info,
+                    naga::back::wgsl::WriterFlags::empty(),
+                )
+                .unwrap()
             }
         };
         let inputs = [&a, &b];
         let jobs: Vec<Vec<[u32; 4]>> = inputs.iter().map(|i| common::jobs(i, 100)).collect();
-        let gpu_jobs: Vec<Vec<[u32; 4]>> =
-            inputs.iter().zip(&jobs).map(|(i, j)| table_jobs(i, j)).collect();
+        let gpu_jobs: Vec<Vec<[u32; 4]>> = inputs
+            .iter()
+            .zip(&jobs)
+            .map(|(i, j)| table_jobs(i, j))
+            .collect();
         let uniforms: Vec<Vec<u8>> = inputs.iter().map(|i| uniform_blob(i).unwrap()).collect();
         let tables: Vec<Vec<u8>> = inputs.iter().map(|i| table_blob(i).unwrap()).collect();
         let runs: Vec<BufferRun> = (0..2)
@@ -502,7 +596,10 @@ fn one_pipeline_renders_two_bundles_from_their_blobs() {
                 table: &tables[r],
             })
             .collect();
-        let Some(outputs) = run_pipeline_once(wgpu::ShaderSource::Wgsl(wgsl.as_str().into()), &runs).unwrap_or_else(|e| panic!("{lang:?}: {e}")) else {
+        let Some(outputs) =
+            run_pipeline_once(wgpu::ShaderSource::Wgsl(wgsl.as_str().into()), &runs)
+                .unwrap_or_else(|e| panic!("{lang:?}: {e}"))
+        else {
             println!("SKIPPED: no wgpu adapter (uniform layout)");
             return;
         };
@@ -531,7 +628,10 @@ fn uniform_mode_rejects_constant_tables() {
         &input,
         &Options {
             with_tables: true,
-            matrix: MatrixSource::Uniform { group: 0, binding: 0 },
+            matrix: MatrixSource::Uniform {
+                group: 0,
+                binding: 0,
+            },
             ..opts(Language::Wgsl)
         },
     )

@@ -67,18 +67,33 @@ fn check_text(text: &str, what: &str) {
             line.bytes().all(|b| (0x20..=0x7e).contains(&b)),
             "{what}: line {n} is not printable ASCII: {line:?}"
         );
-        assert!(!line.ends_with('\\'), "{what}: line {n} ends in a backslash");
-        assert!(!line.contains("/*") && !line.contains("*/"), "{what}: line {n}: {line}");
+        assert!(
+            !line.ends_with('\\'),
+            "{what}: line {n} ends in a backslash"
+        );
+        assert!(
+            !line.contains("/*") && !line.contains("*/"),
+            "{what}: line {n}: {line}"
+        );
         let (code, comment) = match line.find("//") {
             Some(i) => (&line[..i], Some(&line[i + 2..])),
             None => (line, None),
         };
-        assert!(
-            !code.to_ascii_lowercase().contains("attacker"),
-            "{what}: attacker token in code at line {n}: {line}"
-        );
+        // A sanitised index constant may contain the word (SHARP_MATERIAL_..._ATTACKER); a
+        // token of its own (a function, a constant) may not.
+        for token in code.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
+            let t = token.to_ascii_lowercase();
+            assert!(
+                !t.starts_with("attacker")
+                    && (t.is_empty() || t.starts_with("sharp") || !t.contains("attacker")),
+                "{what}: attacker token {token:?} in code at line {n}: {line}"
+            );
+        }
         if let Some(c) = comment {
-            assert!(is_safe_comment(c), "{what}: unsafe comment at line {n}: {c:?}");
+            assert!(
+                is_safe_comment(c),
+                "{what}: unsafe comment at line {n}: {c:?}"
+            );
         }
     }
     assert!(!text.contains('\r'));
@@ -100,6 +115,8 @@ fn check_module(module: &naga::Module, input: &CodegenInput, what: &str) {
         .functions
         .iter()
         .filter_map(|(_, f)| f.name.as_deref())
+        // naga's GLSL front end keeps the test wrapper's `main` as a function too.
+        .filter(|f| *f != "main")
         .collect();
     for f in &functions {
         assert!(
@@ -112,7 +129,10 @@ fn check_module(module: &naga::Module, input: &CodegenInput, what: &str) {
     let mut material_ids = Vec::new();
     for (_, c) in module.constants.iter() {
         let name = c.name.as_deref().unwrap_or("");
-        assert!(is_safe_identifier(name), "{what}: unsafe constant name {name:?}");
+        assert!(
+            is_safe_identifier(name),
+            "{what}: unsafe constant name {name:?}"
+        );
         let generator = [
             "SHARP_M",
             "SHARP_VEC4_COUNT",

@@ -142,9 +142,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut to_write = Vec::new();
     for (path, what, bytes) in blobs {
         if let Some(path) = path {
-            let bytes = bytes.with_context(|| {
-                format!("{}: cannot write the {what}", args.bundle.display())
-            })?;
+            let bytes = bytes
+                .with_context(|| format!("{}: cannot write the {what}", args.bundle.display()))?;
             to_write.push((path, what, bytes));
         }
     }

@@ -202,4 +202,3 @@ pub fn expected_table(entries: &[NamedCoefficients]) -> Vec<f32> {
         })
         .collect()
 }
-
