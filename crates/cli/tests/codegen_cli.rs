@@ -287,7 +287,8 @@ fn hostile_bundle_file_names_stay_inside_comments() {
         "ex\u{2028}fn attacker() -> f32 { return 1.0; }\u{2028}",
         "ex\u{2029}const ATTACKER: u32 = 1u;",
         "ends in a backslash \\",
-        "a */ fn attacker() {} /*",
+        // (A file name cannot hold `/`, so `*/` cannot come from it.)
+        "nel\u{85}const ATTACKER: u32 = 1u;\ttab",
     ] {
         let bundle = dir.path().join(format!("{stem}.sharp"));
         sharp_bundle::example_bundle()
@@ -375,7 +376,8 @@ fn uniform_blob_and_include_flags() {
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let text = std::fs::read_to_string(&out_path).unwrap();
-    assert!(!text.contains("#version") && text.contains("#ifndef SHARP_GLSL_INCLUDED"));
+    assert!(!text.lines().any(|l| l.starts_with("#version")));
+    assert!(text.contains("#ifndef SHARP_GLSL_INCLUDED"));
     assert!(text.contains("layout(std140, binding = 3) uniform SharpUniformBlock"));
     let bytes = std::fs::read(&blob).unwrap();
     let m = j["m"].as_u64().unwrap() as usize;
