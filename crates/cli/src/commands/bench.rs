@@ -1,4 +1,4 @@
-//! `sharp bench fit|render|convert`: benchmarks that report ratios measured in one run.
+//! `sharp bench fit|render|convert|gpu`: benchmarks that report ratios measured in one run.
 
 use std::process::ExitCode;
 
@@ -11,6 +11,8 @@ pub enum BenchCommand {
     Render(super::render::BenchArgs),
     /// Conversion throughput of spectra to sharp coefficients.
     Convert(super::convert::BenchArgs),
+    /// GPU cost and colour error of RGB, sharp and spectral on the seed's textured quad.
+    Gpu(super::bench_gpu::GpuBenchArgs),
 }
 
 /// Runs a `sharp bench` subcommand.
@@ -19,5 +21,6 @@ pub fn run(cmd: BenchCommand) -> anyhow::Result<ExitCode> {
         BenchCommand::Fit(a) => super::fit::run_bench(a),
         BenchCommand::Render(a) => super::render::run_bench(a),
         BenchCommand::Convert(a) => super::convert::run_bench(a),
+        BenchCommand::Gpu(a) => super::bench_gpu::run(a),
     }
 }

@@ -1,0 +1,252 @@
+//! `sharp bench gpu`: the seed's GPU test (textured full-screen quad) rendered with RGB, sharp
+//! m = 3..12 (generated shaders) and 61-sample spectral on one adapter, timed and compared
+//! with an f64 spectral reference. See docs/GPU.md.
+
+use anyhow::{Context, Result, bail};
+use sharp_gpu::bench::{BenchOptions, BenchReport, NamedBundle, run_quad};
+use sharp_gpu::{Gpu, GpuError, Lighting, Packing, bases};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Exit status when no adapter exists (tests treat it as a skip).
+pub const NO_ADAPTER_EXIT: u8 = 3;
+
+/// Arguments of `sharp bench gpu`.
+#[derive(clap::Args, Debug)]
+pub struct GpuBenchArgs {
+    /// Scene: `quad` (the seed's textured full-screen quad). `cornell_box` is not implemented yet.
+    #[arg(long, default_value = "quad")]
+    pub scene: String,
+    /// Sharp m values: a list (`4,6,8`) or a range (`3..12`, inclusive).
+    #[arg(long, default_value = "3..12")]
+    pub m: String,
+    /// Lights: 0 = ambient (one D65 light, weight 1), else 1 to 16 lights with falloff.
+    #[arg(long, default_value_t = 0)]
+    pub lights: usize,
+    /// Frame (and texture) size, WxH.
+    #[arg(long, default_value = "1024x768")]
+    pub size: String,
+    /// Timed frames per representation (the median counts).
+    #[arg(long, default_value_t = 20)]
+    pub frames: u32,
+    /// Packings of the sharp rows: rgba32f-3 (alpha reserved, the seed), rgba32f-4,
+    /// rgba16f-3, rgba16f-4; comma-separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "rgba32f-3,rgba32f-4,rgba16f-4"
+    )]
+    pub packing: Vec<String>,
+    /// Bundles to bench instead of fitting (comma-separated; one row set per bundle; 61
+    /// samples, 400-700 nm at 5 nm). Without it each m is fitted in process for the test's
+    /// lights and materials.
+    #[arg(long, value_delimiter = ',')]
+    pub bundle: Vec<PathBuf>,
+    /// Leave out the 61-sample spectral rows.
+    #[arg(long)]
+    pub no_spectral: bool,
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--size {s}: expected WxH, e.g. 1024x768"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .with_context(|| format!("--size {s}: width"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .with_context(|| format!("--size {s}: height"))?;
+    if w == 0 || h == 0 || w > 8192 || h > 8192 {
+        bail!("--size {s}: width and height must be 1 to 8192");
+    }
+    Ok((w, h))
+}
+
+fn parse_ms(s: &str) -> Result<Vec<usize>> {
+    let check = |m: usize| {
+        if (1..=sharp_codegen::MAX_COEFFICIENTS).contains(&m) {
+            Ok(m)
+        } else {
+            bail!(
+                "--m {s}: m = {m} is outside 1..{}",
+                sharp_codegen::MAX_COEFFICIENTS
+            )
+        }
+    };
+    if let Some((a, b)) = s.split_once("..") {
+        let a: usize = a.trim().parse().with_context(|| format!("--m {s}"))?;
+        let b: usize = b
+            .trim_start_matches('=')
+            .trim()
+            .parse()
+            .with_context(|| format!("--m {s}"))?;
+        if a > b {
+            bail!("--m {s}: empty range");
+        }
+        return (a..=b).map(check).collect();
+    }
+    s.split(',')
+        .map(|x| {
+            x.trim()
+                .parse::<usize>()
+                .with_context(|| format!("--m {s}"))
+                .and_then(check)
+        })
+        .collect()
+}
+
+/// Runs `sharp bench gpu`.
+pub fn run(args: GpuBenchArgs) -> Result<ExitCode> {
+    match args.scene.as_str() {
+        "quad" => {}
+        "cornell_box" | "cornell-box" => {
+            bail!("--scene cornell_box is not implemented yet; use --scene quad")
+        }
+        s => bail!("--scene {s}: expected quad"),
+    }
+    let (width, height) = parse_size(&args.size)?;
+    if !(1..=sharp_gpu::timing::MAX_FRAMES).contains(&args.frames) {
+        bail!(
+            "--frames {}: use 1 to {}",
+            args.frames,
+            sharp_gpu::timing::MAX_FRAMES
+        );
+    }
+    let lighting = Lighting::from_count(args.lights)?;
+    let packings = args
+        .packing
+        .iter()
+        .map(|p| {
+            Packing::from_name(p).with_context(|| {
+                format!("--packing {p}: expected rgba32f-3, rgba32f-4, rgba16f-3 or rgba16f-4")
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let gpu = match Gpu::new() {
+        Ok(g) => g,
+        Err(e @ GpuError::NoAdapter(_)) => {
+            eprintln!("sharp bench gpu: {e}");
+            return Ok(ExitCode::from(NO_ADAPTER_EXIT));
+        }
+        Err(e) => return Err(e.into()),
+    };
+    let scene = sharp_gpu::QuadScene::new(width, height, lighting)?;
+    let (bundles, source) = if args.bundle.is_empty() {
+        let ms = parse_ms(&args.m)?;
+        let mut out = Vec::new();
+        for m in ms {
+            eprintln!("fitting m = {m} for the test's lights and materials");
+            out.push(NamedBundle {
+                name: format!("fit-m{m}"),
+                bundle: bases::fit_bundle(&scene, m)?,
+            });
+        }
+        (
+            out,
+            "fitted in process (sharp_basis::fit_basis, one bounce) for the test's lights and materials".to_string(),
+        )
+    } else {
+        let mut out = Vec::new();
+        for p in &args.bundle {
+            out.push(NamedBundle {
+                name: p
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "bundle".into()),
+                bundle: bases::read_bundle(p, &scene)?,
+            });
+        }
+        (out, "bundle files".to_string())
+    };
+    let opts = BenchOptions {
+        width,
+        height,
+        frames: args.frames,
+        lighting,
+        packings,
+        spectral: !args.no_spectral,
+    };
+    let report = run_quad(&gpu, &opts, &bundles, &source, &mut |line| {
+        eprintln!("rendering {line}")
+    })?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_table(&report);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_table(r: &BenchReport) {
+    println!(
+        "adapter: {} | backend {} | {} | driver {}",
+        r.adapter.name, r.adapter.backend, r.adapter.device_type, r.adapter.driver
+    );
+    println!(
+        "scene: {} {}x{}, {} ({}), {} materials, {} frames, timing: {}",
+        r.scene,
+        r.size[0],
+        r.size[1],
+        r.lighting,
+        r.lights.join(", "),
+        r.materials,
+        r.frames,
+        match r.timing {
+            sharp_gpu::TimingSource::Timestamp => "GPU timestamps (median)",
+            sharp_gpu::TimingSource::Wall => "submit-and-wait wall time (median)",
+        }
+    );
+    println!("bases: {}", r.bases);
+    println!(
+        "{:<9} {:>3} {:<10} {:>6} {:>12} {:>9} {:>7}   {:>22}   {:>22}",
+        "repr",
+        "m",
+        "packing",
+        "layers",
+        "tex bytes",
+        "ms/frame",
+        "vs RGB",
+        "dE00 GPU med/p99/max",
+        "dE00 CPU f64 med/p99/max"
+    );
+    for row in &r.rows {
+        println!(
+            "{:<9} {:>3} {:<10} {:>6} {:>12} {:>9.3} {:>6.2}x   {:>6.3} {:>7.3} {:>7.3}   {:>6.3} {:>7.3} {:>7.3}",
+            row.representation,
+            row.m,
+            row.packing,
+            row.layers,
+            row.texture_bytes,
+            row.ms_per_frame,
+            row.relative_cost,
+            row.de00.median,
+            row.de00.p99,
+            row.de00.max,
+            row.de00_cpu_f64.median,
+            row.de00_cpu_f64.p99,
+            row.de00_cpu_f64.max
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_sizes_and_m_lists() {
+        assert_eq!(parse_size("64x48").unwrap(), (64, 48));
+        assert!(parse_size("64").is_err());
+        assert!(parse_size("0x4").is_err());
+        assert_eq!(parse_ms("3..5").unwrap(), [3, 4, 5]);
+        assert_eq!(parse_ms("4,8").unwrap(), [4, 8]);
+        assert!(parse_ms("0,4").is_err());
+        assert!(parse_ms("5..3").is_err());
+    }
+}

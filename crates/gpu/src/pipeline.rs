@@ -1,0 +1,275 @@
+//! The render pipeline of the quad test: one material array texture and one uniform in, an
+//! `rgba32float` colour target out (so the read-back carries the shader's f32 result), timed
+//! frame by frame and read back once.
+
+use crate::GpuError;
+use crate::device::Gpu;
+use crate::timing::{FrameTimer, TimingSource, map_read, median, wait};
+use std::time::Instant;
+use wgpu::util::DeviceExt;
+
+/// Format of the colour target.
+pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// A compiled quad pass with its resources.
+pub struct QuadPass {
+    pipeline: wgpu::RenderPipeline,
+    bind_group: wgpu::BindGroup,
+    target: wgpu::Texture,
+    target_view: wgpu::TextureView,
+    width: u32,
+    height: u32,
+}
+
+/// Per-frame times of one representation.
+#[derive(Clone, Debug)]
+pub struct FrameTimes {
+    /// Where `ms` comes from.
+    pub source: TimingSource,
+    /// Milliseconds of each frame (GPU pass time or wall time, per `source`).
+    pub ms: Vec<f64>,
+    /// Wall milliseconds of each frame (submit to idle), whatever `source` is.
+    pub wall_ms: Vec<f64>,
+}
+
+impl FrameTimes {
+    /// Median of `ms`.
+    pub fn median_ms(&self) -> f64 {
+        median(&self.ms)
+    }
+}
+
+impl QuadPass {
+    /// Compiles `wgsl` (entry points `vs_main`, `fs_main`) and binds `materials` and the
+    /// uniform `scene` (f32 words, laid out as the shader's `Scene`).
+    pub fn new(
+        gpu: &Gpu,
+        wgsl: &str,
+        materials: &wgpu::TextureView,
+        scene: &[f32],
+        width: u32,
+        height: u32,
+    ) -> Result<QuadPass, GpuError> {
+        let device = &gpu.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("sharp-gpu quad"),
+            source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("quad"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("quad"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("quad"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: TARGET_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("scene"),
+            contents: bytemuck::cast_slice(scene),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("quad"),
+            layout: &layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(materials),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: uniform.as_entire_binding(),
+                },
+            ],
+        });
+        let target = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("colour target"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: TARGET_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let target_view = target.create_view(&Default::default());
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Shader(e.to_string()));
+        }
+        Ok(QuadPass {
+            pipeline,
+            bind_group,
+            target,
+            target_view,
+            width,
+            height,
+        })
+    }
+
+    /// Records one frame: clear, draw the quad.
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("quad"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &self.target_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.draw(0..6, 0..1);
+    }
+
+    /// Renders one untimed warm-up frame, then `frames` frames, each submitted alone and
+    /// waited for.
+    pub fn time_frames(&self, gpu: &Gpu, frames: u32) -> Result<FrameTimes, GpuError> {
+        let frames = frames.clamp(1, crate::timing::MAX_FRAMES);
+        let mut warm = gpu.device.create_command_encoder(&Default::default());
+        self.encode(&mut warm, None);
+        gpu.queue.submit([warm.finish()]);
+        wait(&gpu.device)?;
+        let timer = gpu.timestamps.then(|| FrameTimer::new(&gpu.device, frames));
+        let mut wall_ms = Vec::with_capacity(frames as usize);
+        for f in 0..frames {
+            let start = Instant::now();
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            self.encode(&mut encoder, timer.as_ref().map(|t| t.writes(f)));
+            gpu.queue.submit([encoder.finish()]);
+            wait(&gpu.device)?;
+            wall_ms.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+        match timer {
+            Some(t) => {
+                let ms = t.read_ms(&gpu.device, &gpu.queue)?;
+                // A driver that reports zero-length passes has no usable timestamps.
+                if ms.iter().all(|x| *x > 0.0 && x.is_finite()) {
+                    return Ok(FrameTimes {
+                        source: TimingSource::Timestamp,
+                        ms,
+                        wall_ms,
+                    });
+                }
+                Ok(FrameTimes {
+                    source: TimingSource::Wall,
+                    ms: wall_ms.clone(),
+                    wall_ms,
+                })
+            }
+            None => Ok(FrameTimes {
+                source: TimingSource::Wall,
+                ms: wall_ms.clone(),
+                wall_ms,
+            }),
+        }
+    }
+
+    /// Renders one frame and reads the colour target back: `width * height` RGBA values,
+    /// row-major from the top-left.
+    pub fn read_back(&self, gpu: &Gpu) -> Result<Vec<[f32; 4]>, GpuError> {
+        let row = self.width as u64 * 16;
+        let padded = row.div_ceil(256) * 256;
+        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("read-back"),
+            size: padded * u64::from(self.height),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        self.encode(&mut encoder, None);
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.target,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded as u32),
+                    rows_per_image: Some(self.height),
+                },
+            },
+            wgpu::Extent3d {
+                width: self.width,
+                height: self.height,
+                depth_or_array_layers: 1,
+            },
+        );
+        gpu.queue.submit([encoder.finish()]);
+        let bytes = map_read(&gpu.device, &buffer)?;
+        let mut out = Vec::with_capacity(self.width as usize * self.height as usize);
+        for y in 0..self.height as usize {
+            let start = y * padded as usize;
+            let texels: &[[f32; 4]] = bytemuck::cast_slice(&bytes[start..start + row as usize]);
+            out.extend_from_slice(texels);
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,205 @@
+//! WGSL of the quad test: a full-screen quad vertex shader and one fragment shader per
+//! representation. The sharp fragment shader is appended to the module `sharp_codegen`
+//! generates for the bundle (the text an engine gets) and calls its `SharpCoefficients`,
+//! `sharp_mul`, `sharp_scale`, `sharp_add` and `sharp_to_rgb`; only the texture loads and the
+//! light loop are written here.
+//!
+//! Bindings: `materials` (a `texture_2d_array<f32>`, one layer per texel group) at 0 and the
+//! `Scene` uniform at 1: `inv_size` (1/width, 1/height), the light positions, the lights in the
+//! representation's own type and, for spectral, the 3 x 61 matrix to display RGB as 48 `vec4`s
+//! (row r, samples 4j..4j+3 at index 16 r + j).
+
+use crate::representation::{Packing, Representation};
+use std::fmt::Write;
+
+/// Number of `vec4`s of a 61-sample spectrum (64 lanes, the last three zero).
+pub const SPECTRAL_VEC4: usize = 16;
+
+const VERTEX: &str = r#"
+// Full-screen quad: two triangles, no vertex buffer.
+@vertex
+fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    var corners = array<vec2<f32>, 6>(
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
+    );
+    return vec4<f32>(corners[i], 0.0, 1.0);
+}
+"#;
+
+/// Lights and lighting mode the shader is specialised for.
+#[derive(Clone, Copy, Debug)]
+pub struct ShaderLights {
+    /// Number of lights N (1 for ambient).
+    pub count: usize,
+    /// Ambient: one light of weight 1, no falloff computed.
+    pub ambient: bool,
+}
+
+/// The complete WGSL module for `rep` under `packing`. `sharp_module` is the generated module
+/// (required for [`Representation::Sharp`], ignored otherwise).
+pub fn quad_module(
+    rep: Representation,
+    packing: Packing,
+    lights: ShaderLights,
+    sharp_module: Option<&str>,
+) -> String {
+    let mut s = String::new();
+    if let (Representation::Sharp { .. }, Some(generated)) = (rep, sharp_module) {
+        s.push_str(generated);
+        s.push_str("\n// ---- sharp-gpu quad test (appended to the generated module) ----\n");
+    }
+    let n = lights.count.max(1);
+    let light_type = match rep {
+        Representation::Rgb => "vec4<f32>".to_string(),
+        Representation::Sharp { .. } => "SharpCoefficients".to_string(),
+        Representation::Spectral => {
+            let _ = writeln!(
+                s,
+                "struct Spectrum {{\n    s: array<vec4<f32>, {SPECTRAL_VEC4}>,\n}}"
+            );
+            "Spectrum".to_string()
+        }
+    };
+    let _ = writeln!(s, "const N_LIGHTS: u32 = {n}u;");
+    let _ = writeln!(s, "const WEIGHT_SCALE: f32 = {:?};", 2.0f32 / n as f32);
+    let _ = writeln!(s, "struct Scene {{");
+    let _ = writeln!(s, "    inv_size: vec4<f32>,");
+    let _ = writeln!(s, "    positions: array<vec4<f32>, {n}>,");
+    let _ = writeln!(s, "    lights: array<{light_type}, {n}>,");
+    if rep == Representation::Spectral {
+        let _ = writeln!(s, "    to_rgb: array<vec4<f32>, {}>,", 3 * SPECTRAL_VEC4);
+    }
+    let _ = writeln!(s, "}}");
+    s.push_str(
+        "@group(0) @binding(0) var materials: texture_2d_array<f32>;\n\
+         @group(0) @binding(1) var<uniform> scene: Scene;\n",
+    );
+    s.push_str(VERTEX);
+    s.push_str(
+        r#"
+// Weight of light i at quad coordinates uv: 2 / N / (1 + 8 d^2).
+fn light_weight(i: u32, uv: vec2<f32>) -> f32 {
+    let d = uv - scene.positions[i].xy;
+    return WEIGHT_SCALE / (1.0 + 8.0 * dot(d, d));
+}
+"#,
+    );
+    match rep {
+        Representation::Rgb => rgb_fragment(&mut s, lights),
+        Representation::Sharp { m } => sharp_fragment(&mut s, m, packing, lights),
+        Representation::Spectral => spectral_fragment(&mut s, lights),
+    }
+    s
+}
+
+/// The fragment entry point's head: texel coordinates and quad coordinates.
+const FS_HEAD: &str = "@fragment\nfn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {\n    let t = vec2<i32>(pos.xy);\n";
+
+fn rgb_fragment(s: &mut String, lights: ShaderLights) {
+    s.push_str(FS_HEAD);
+    s.push_str("    let albedo = textureLoad(materials, t, 0, 0).xyz;\n");
+    if lights.ambient {
+        s.push_str("    let rgb = scene.lights[0].xyz * albedo;\n");
+    } else {
+        s.push_str(
+            "    let uv = pos.xy * scene.inv_size.xy;\n\
+             \x20   var rgb = vec3<f32>(0.0);\n\
+             \x20   for (var i = 0u; i < N_LIGHTS; i++) {\n\
+             \x20       rgb += scene.lights[i].xyz * albedo * light_weight(i, uv);\n\
+             \x20   }\n",
+        );
+    }
+    s.push_str("    return vec4<f32>(rgb, 1.0);\n}\n");
+}
+
+/// `SharpCoefficients(...)` from the loaded layers: coefficient i is channel i % p of layer
+/// i / p; lanes past m are zero.
+fn sharp_fragment(s: &mut String, m: usize, packing: Packing, lights: ShaderLights) {
+    let p = packing.per_texel;
+    let layers = packing.layers(m);
+    let k = m.div_ceil(4);
+    let _ = writeln!(s, "fn load_material(t: vec2<i32>) -> SharpCoefficients {{");
+    for l in 0..layers {
+        let _ = writeln!(s, "    let t{l} = textureLoad(materials, t, {l}, 0);");
+    }
+    let lane = ["x", "y", "z", "w"];
+    let fields: Vec<String> = (0..k)
+        .map(|j| {
+            if p == 4 && j < layers {
+                // Four per texel: the layer is the field (its lanes past m are zero).
+                return format!("t{j}");
+            }
+            let lanes: Vec<String> = (0..4)
+                .map(|l| {
+                    let i = 4 * j + l;
+                    if i < m {
+                        format!("t{}.{}", i / p, lane[i % p])
+                    } else {
+                        "0.0".to_string()
+                    }
+                })
+                .collect();
+            format!("vec4<f32>({})", lanes.join(", "))
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "    return SharpCoefficients({});\n}}",
+        fields.join(", ")
+    );
+    s.push_str(FS_HEAD);
+    s.push_str("    let material = load_material(t);\n");
+    if lights.ambient {
+        s.push_str("    let c = sharp_mul(scene.lights[0], material);\n");
+    } else {
+        s.push_str(
+            "    let uv = pos.xy * scene.inv_size.xy;\n\
+             \x20   var c = sharp_scale(sharp_mul(scene.lights[0], material), light_weight(0u, uv));\n\
+             \x20   for (var i = 1u; i < N_LIGHTS; i++) {\n\
+             \x20       c = sharp_add(c, sharp_scale(sharp_mul(scene.lights[i], material), light_weight(i, uv)));\n\
+             \x20   }\n",
+        );
+    }
+    s.push_str("    return vec4<f32>(sharp_to_rgb(c), 1.0);\n}\n");
+}
+
+fn spectral_fragment(s: &mut String, lights: ShaderLights) {
+    s.push_str(FS_HEAD);
+    let _ = writeln!(
+        s,
+        "    var r: array<vec4<f32>, {SPECTRAL_VEC4}>;\n\
+         \x20   for (var j = 0; j < {SPECTRAL_VEC4}; j++) {{\n\
+         \x20       r[j] = textureLoad(materials, t, j, 0);\n\
+         \x20   }}\n\
+         \x20   var acc: array<vec4<f32>, {SPECTRAL_VEC4}>;"
+    );
+    if lights.ambient {
+        let _ = writeln!(
+            s,
+            "    for (var j = 0; j < {SPECTRAL_VEC4}; j++) {{\n\
+             \x20       acc[j] = scene.lights[0].s[j] * r[j];\n\
+             \x20   }}"
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "    let uv = pos.xy * scene.inv_size.xy;\n\
+             \x20   for (var i = 0u; i < N_LIGHTS; i++) {{\n\
+             \x20       let w = light_weight(i, uv);\n\
+             \x20       for (var j = 0; j < {SPECTRAL_VEC4}; j++) {{\n\
+             \x20           acc[j] += scene.lights[i].s[j] * r[j] * w;\n\
+             \x20       }}\n\
+             \x20   }}"
+        );
+    }
+    let _ = writeln!(
+        s,
+        "    var rgb = vec3<f32>(0.0);\n\
+         \x20   for (var j = 0; j < {SPECTRAL_VEC4}; j++) {{\n\
+         \x20       rgb += vec3<f32>(dot(acc[j], scene.to_rgb[j]), dot(acc[j], scene.to_rgb[{SPECTRAL_VEC4} + j]), dot(acc[j], scene.to_rgb[{} + j]));\n\
+         \x20   }}\n\
+         \x20   return vec4<f32>(rgb, 1.0);\n}}",
+        2 * SPECTRAL_VEC4
+    );
+}
