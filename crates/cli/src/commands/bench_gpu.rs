@@ -128,6 +128,11 @@ pub fn run(args: GpuBenchArgs) -> Result<ExitCode> {
             })
         })
         .collect::<Result<Vec<_>>>()?;
+    let ms = if args.bundle.is_empty() {
+        parse_ms(&args.m)?
+    } else {
+        Vec::new()
+    };
     let gpu = match Gpu::new() {
         Ok(g) => g,
         Err(e @ GpuError::NoAdapter(_)) => {
@@ -138,7 +143,6 @@ pub fn run(args: GpuBenchArgs) -> Result<ExitCode> {
     };
     let scene = sharp_gpu::QuadScene::new(width, height, lighting)?;
     let (bundles, source) = if args.bundle.is_empty() {
-        let ms = parse_ms(&args.m)?;
         let mut out = Vec::new();
         for m in ms {
             eprintln!("fitting m = {m} for the test's lights and materials");

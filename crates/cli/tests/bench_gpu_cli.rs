@@ -1,0 +1,101 @@
+//! `sharp bench gpu` end to end: the JSON shape on a small quad, and bad input rejected
+//! before any GPU work. Skips (prints SKIPPED) when the machine has no GPU adapter.
+
+use std::process::{Command, Output};
+
+/// Exit status of `sharp bench gpu` when no adapter exists.
+const NO_ADAPTER_EXIT: i32 = 3;
+
+fn sharp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sharp"))
+        .args(args)
+        .env("XDG_RUNTIME_DIR", "/tmp")
+        .output()
+        .expect("run sharp")
+}
+
+#[test]
+fn bench_gpu_json_shape() {
+    let o = sharp(&[
+        "bench", "gpu", "--json", "--size", "64x48", "--frames", "3", "--lights", "4", "--m", "4,8",
+    ]);
+    if o.status.code() == Some(NO_ADAPTER_EXIT) {
+        println!(
+            "SKIPPED: no GPU adapter: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        return;
+    }
+    assert!(
+        o.status.success(),
+        "sharp bench gpu failed:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
+    assert_eq!(v["scene"], "quad");
+    assert_eq!(v["size"], serde_json::json!([64, 48]));
+    assert_eq!(v["frames"], 3);
+    assert!(["timestamp", "wall"].contains(&v["timing"].as_str().unwrap()));
+    for k in ["name", "backend", "device_type", "driver"] {
+        assert!(v["adapter"][k].is_string(), "adapter.{k}");
+    }
+    let rows = v["rows"].as_array().unwrap();
+    let kinds: Vec<&str> = rows
+        .iter()
+        .map(|r| r["representation"].as_str().unwrap())
+        .collect();
+    assert!(kinds.contains(&"rgb") && kinds.contains(&"sharp") && kinds.contains(&"spectral"));
+    for r in rows {
+        for k in ["m", "texture_bytes", "ms_per_frame", "relative_cost"] {
+            assert!(r[k].is_number(), "row key {k}: {r}");
+        }
+        assert!(r["packing"].is_string());
+        for k in ["median", "p99", "max"] {
+            let d = r["de00"][k].as_f64().unwrap();
+            assert!(d.is_finite() && d >= 0.0, "{r}");
+        }
+        // texture bytes = w * h * ceil(values / per_texel) * bytes per texel (RGB: one layer).
+        let m = r["m"].as_u64().unwrap();
+        let packing = r["packing"].as_str().unwrap();
+        let per_texel: u64 = packing[8..].parse().unwrap();
+        let bpt = if packing.starts_with("rgba32f") {
+            16
+        } else {
+            8
+        };
+        let layers = if r["representation"] == "rgb" {
+            1
+        } else {
+            m.div_ceil(per_texel)
+        };
+        assert_eq!(r["texture_bytes"].as_u64().unwrap(), 64 * 48 * layers * bpt);
+    }
+    let ms: Vec<u64> = rows
+        .iter()
+        .filter(|r| r["representation"] == "sharp")
+        .map(|r| r["m"].as_u64().unwrap())
+        .collect();
+    assert_eq!(ms, [4, 4, 4, 8, 8, 8], "one row per m and default packing");
+    let spectral = rows
+        .iter()
+        .find(|r| r["representation"] == "spectral")
+        .unwrap();
+    assert_eq!(spectral["m"], 61);
+}
+
+#[test]
+fn bench_gpu_rejects_bad_input() {
+    for args in [
+        &["bench", "gpu", "--size", "64"][..],
+        &["bench", "gpu", "--m", "0"],
+        &["bench", "gpu", "--lights", "99"],
+        &["bench", "gpu", "--packing", "rgba8-4"],
+        &["bench", "gpu", "--scene", "teapot"],
+        &["bench", "gpu", "--frames", "0"],
+    ] {
+        let o = sharp(args);
+        assert!(!o.status.success(), "{args:?} should fail");
+        assert_ne!(o.status.code(), Some(101), "{args:?} panicked");
+        assert!(!o.stderr.is_empty());
+    }
+}
