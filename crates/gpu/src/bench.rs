@@ -4,7 +4,7 @@
 use crate::GpuError;
 use crate::carriers::{self, Carrier};
 use crate::device::{AdapterSummary, Gpu};
-use crate::pipeline::QuadPass;
+use crate::pipeline::{FrameTimes, QuadPass, time_interleaved};
 use crate::reference::{DeStats, Reference, model_stats};
 use crate::representation::{Packing, TexelFormat, texture_bytes};
 use crate::scene::{Lighting, QuadScene};
@@ -96,15 +96,24 @@ pub struct BenchReport {
     pub rows: Vec<Row>,
 }
 
-/// Renders and measures one representation.
-fn run_row(
+/// One representation ready to render: its pass (which owns nothing the texture needs after
+/// binding, so the texture is kept alongside) and what its row reports.
+struct Prepared {
+    pass: QuadPass,
+    _texture: wgpu::Texture,
+    rep: crate::representation::Representation,
+    packing: Packing,
+    layers: usize,
+    bytes: u64,
+}
+
+/// Uploads the texture of `carrier` under `packing` and compiles its pass.
+fn prepare(
     gpu: &Gpu,
     scene: &QuadScene,
-    reference: &Reference,
     carrier: &Carrier,
     packing: Packing,
-    frames: u32,
-) -> Result<(Row, TimingSource, Vec<[f32; 4]>), GpuError> {
+) -> Result<Prepared, GpuError> {
     let rep = carrier.rep;
     let layers = rep.layers(packing);
     let limits = gpu.device.limits();
@@ -123,7 +132,7 @@ fn run_row(
         bytes,
         texture_bytes(rep, packing, scene.width, scene.height)
     );
-    let (_texture, view) = upload(
+    let (texture, view) = upload(
         &gpu.device,
         &gpu.queue,
         packing.format,
@@ -140,16 +149,33 @@ fn run_row(
     let wgsl = quad_module(rep, packing, lights, carrier.generated.as_deref());
     let uniform = carriers::uniform(scene, carrier);
     let pass = QuadPass::new(gpu, &wgsl, &view, &uniform, scene.width, scene.height)?;
-    let times = pass.time_frames(gpu, frames)?;
-    let image = pass.read_back(gpu)?;
-    let de00 = crate::reference::image_stats(reference, &image);
-    let cpu = model_stats(scene, reference, &carrier.model);
-    let row = Row {
-        representation: rep.kind(),
-        m: rep.values(),
-        packing: packing.to_string(),
+    Ok(Prepared {
+        pass,
+        _texture: texture,
+        rep,
+        packing,
         layers,
-        texture_bytes: bytes,
+        bytes,
+    })
+}
+
+/// The row of a prepared representation, from its times and read-back image.
+fn finish_row(
+    scene: &QuadScene,
+    reference: &Reference,
+    carrier: &Carrier,
+    p: &Prepared,
+    times: &FrameTimes,
+    image: &[[f32; 4]],
+) -> Row {
+    let de00 = crate::reference::image_stats(reference, image);
+    let cpu = model_stats(scene, reference, &carrier.model);
+    Row {
+        representation: p.rep.kind(),
+        m: p.rep.values(),
+        packing: p.packing.to_string(),
+        layers: p.layers,
+        texture_bytes: p.bytes,
         ms_per_frame: times.median_ms(),
         wall_ms_per_frame: median(&times.wall_ms),
         relative_cost: 0.0,
@@ -157,7 +183,22 @@ fn run_row(
         de00_cpu_f64: cpu,
         de00_added_by_gpu: de00.minus(&cpu),
         basis: None,
-    };
+    }
+}
+
+/// Renders and measures one representation.
+fn run_row(
+    gpu: &Gpu,
+    scene: &QuadScene,
+    reference: &Reference,
+    carrier: &Carrier,
+    packing: Packing,
+    frames: u32,
+) -> Result<(Row, TimingSource, Vec<[f32; 4]>), GpuError> {
+    let p = prepare(gpu, scene, carrier, packing)?;
+    let times = time_interleaved(gpu, &[&p.pass], frames)?.remove(0);
+    let image = p.pass.read_back(gpu)?;
+    let row = finish_row(scene, reference, carrier, &p, &times, &image);
     Ok((row, times.source, image))
 }
 
@@ -183,42 +224,69 @@ pub fn run_quad(
             formats.push(p.format);
         }
     }
-    let mut rows = Vec::new();
-    let mut sources = Vec::new();
-    let rgb = carriers::rgb(&scene);
-    for &format in &formats {
-        progress(&format!("rgb {}", format.name()));
-        let p = Packing {
-            format,
-            per_texel: 3,
-        };
-        let (row, src, _) = run_row(gpu, &scene, &reference, &rgb, p, opts.frames)?;
-        rows.push(row);
-        sources.push(src);
-    }
-    drop(rgb);
+    // Every representation is prepared first and the frames are interleaved (frame f of
+    // every representation, then frame f + 1), so that load from other processes on a shared
+    // machine (lavapipe runs on the CPU) drifts into every row alike.
+    let mut carriers_list: Vec<(Carrier, Option<String>)> = vec![(carriers::rgb(&scene), None)];
+    let mut plan: Vec<(usize, Packing)> = formats
+        .iter()
+        .map(|&format| {
+            (
+                0,
+                Packing {
+                    format,
+                    per_texel: 3,
+                },
+            )
+        })
+        .collect();
     for b in bundles {
-        let c = carriers::sharp(&scene, &b.bundle, &b.name)?;
-        for &p in &opts.packings {
-            progress(&format!("sharp m = {} {p} ({})", b.bundle.m(), b.name));
-            let (mut row, src, _) = run_row(gpu, &scene, &reference, &c, p, opts.frames)?;
-            row.basis = Some(b.name.clone());
-            rows.push(row);
-            sources.push(src);
-        }
+        carriers_list.push((
+            carriers::sharp(&scene, &b.bundle, &b.name)?,
+            Some(b.name.clone()),
+        ));
+        let c = carriers_list.len() - 1;
+        plan.extend(opts.packings.iter().map(|&p| (c, p)));
     }
     if opts.spectral {
-        let c = carriers::spectral(&scene)?;
-        for &format in &formats {
-            progress(&format!("spectral 61 {}", format.name()));
-            let p = Packing {
-                format,
-                per_texel: 4,
-            };
-            let (row, src, _) = run_row(gpu, &scene, &reference, &c, p, opts.frames)?;
-            rows.push(row);
-            sources.push(src);
-        }
+        carriers_list.push((carriers::spectral(&scene)?, None));
+        let c = carriers_list.len() - 1;
+        plan.extend(formats.iter().map(|&format| {
+            (
+                c,
+                Packing {
+                    format,
+                    per_texel: 4,
+                },
+            )
+        }));
+    }
+    let mut prepared = Vec::with_capacity(plan.len());
+    for &(c, p) in &plan {
+        let carrier = &carriers_list[c].0;
+        progress(&format!(
+            "preparing {} {} {p}",
+            carrier.rep.kind(),
+            carrier.rep.values()
+        ));
+        prepared.push(prepare(gpu, &scene, carrier, p)?);
+    }
+    progress(&format!(
+        "timing {} frames of {} representations, interleaved",
+        opts.frames,
+        prepared.len()
+    ));
+    let passes: Vec<&QuadPass> = prepared.iter().map(|p| &p.pass).collect();
+    let times = time_interleaved(gpu, &passes, opts.frames)?;
+    let mut rows = Vec::new();
+    let mut sources = Vec::new();
+    for ((&(c, _), p), t) in plan.iter().zip(&prepared).zip(&times) {
+        let (carrier, basis) = &carriers_list[c];
+        let image = p.pass.read_back(gpu)?;
+        let mut row = finish_row(&scene, &reference, carrier, p, t, &image);
+        row.basis = basis.clone();
+        rows.push(row);
+        sources.push(t.source);
     }
     // One source for the whole table: wall if any row fell back to it.
     let timing = if sources.iter().all(|s| *s == TimingSource::Timestamp) {

@@ -21,6 +21,58 @@ pub struct QuadPass {
     height: u32,
 }
 
+/// Renders one untimed warm-up frame of every pass, then `frames` rounds of one frame of each
+/// pass in turn, each frame submitted alone and waited for. Returns the times of each pass.
+pub fn time_interleaved(
+    gpu: &Gpu,
+    passes: &[&QuadPass],
+    frames: u32,
+) -> Result<Vec<FrameTimes>, GpuError> {
+    let frames = frames.clamp(1, crate::timing::MAX_FRAMES);
+    for p in passes {
+        let mut warm = gpu.device.create_command_encoder(&Default::default());
+        p.encode(&mut warm, None);
+        gpu.queue.submit([warm.finish()]);
+        wait(&gpu.device)?;
+    }
+    let timers: Vec<Option<FrameTimer>> = passes
+        .iter()
+        .map(|_| gpu.timestamps.then(|| FrameTimer::new(&gpu.device, frames)))
+        .collect();
+    let mut wall: Vec<Vec<f64>> = vec![Vec::with_capacity(frames as usize); passes.len()];
+    for f in 0..frames {
+        for (i, p) in passes.iter().enumerate() {
+            let start = Instant::now();
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            p.encode(&mut encoder, timers[i].as_ref().map(|t| t.writes(f)));
+            gpu.queue.submit([encoder.finish()]);
+            wait(&gpu.device)?;
+            wall[i].push(start.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    let mut out = Vec::with_capacity(passes.len());
+    for (timer, wall_ms) in timers.into_iter().zip(wall) {
+        let gpu_ms = match timer {
+            Some(t) => Some(t.read_ms(&gpu.device, &gpu.queue)?),
+            None => None,
+        };
+        // A driver that reports zero-length passes has no usable timestamps.
+        out.push(match gpu_ms {
+            Some(ms) if ms.iter().all(|x| *x > 0.0 && x.is_finite()) => FrameTimes {
+                source: TimingSource::Timestamp,
+                ms,
+                wall_ms,
+            },
+            _ => FrameTimes {
+                source: TimingSource::Wall,
+                ms: wall_ms.clone(),
+                wall_ms,
+            },
+        });
+    }
+    Ok(out)
+}
+
 /// Per-frame times of one representation.
 #[derive(Clone, Debug)]
 pub struct FrameTimes {
@@ -183,49 +235,6 @@ impl QuadPass {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.draw(0..6, 0..1);
-    }
-
-    /// Renders one untimed warm-up frame, then `frames` frames, each submitted alone and
-    /// waited for.
-    pub fn time_frames(&self, gpu: &Gpu, frames: u32) -> Result<FrameTimes, GpuError> {
-        let frames = frames.clamp(1, crate::timing::MAX_FRAMES);
-        let mut warm = gpu.device.create_command_encoder(&Default::default());
-        self.encode(&mut warm, None);
-        gpu.queue.submit([warm.finish()]);
-        wait(&gpu.device)?;
-        let timer = gpu.timestamps.then(|| FrameTimer::new(&gpu.device, frames));
-        let mut wall_ms = Vec::with_capacity(frames as usize);
-        for f in 0..frames {
-            let start = Instant::now();
-            let mut encoder = gpu.device.create_command_encoder(&Default::default());
-            self.encode(&mut encoder, timer.as_ref().map(|t| t.writes(f)));
-            gpu.queue.submit([encoder.finish()]);
-            wait(&gpu.device)?;
-            wall_ms.push(start.elapsed().as_secs_f64() * 1e3);
-        }
-        match timer {
-            Some(t) => {
-                let ms = t.read_ms(&gpu.device, &gpu.queue)?;
-                // A driver that reports zero-length passes has no usable timestamps.
-                if ms.iter().all(|x| *x > 0.0 && x.is_finite()) {
-                    return Ok(FrameTimes {
-                        source: TimingSource::Timestamp,
-                        ms,
-                        wall_ms,
-                    });
-                }
-                Ok(FrameTimes {
-                    source: TimingSource::Wall,
-                    ms: wall_ms.clone(),
-                    wall_ms,
-                })
-            }
-            None => Ok(FrameTimes {
-                source: TimingSource::Wall,
-                ms: wall_ms.clone(),
-                wall_ms,
-            }),
-        }
     }
 
     /// Renders one frame and reads the colour target back: `width * height` RGBA values,
