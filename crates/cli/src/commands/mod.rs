@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod bench_fit;
+pub mod bench_gpu;
 pub mod bench_render;
 pub mod codegen;
 pub mod convert;

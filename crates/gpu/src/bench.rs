@@ -1,0 +1,339 @@
+//! The quad bench: every requested representation rendered on one adapter in one run,
+//! timed, read back and compared with the f64 reference.
+
+use crate::GpuError;
+use crate::carriers::{self, Carrier};
+use crate::device::{AdapterSummary, Gpu};
+use crate::pipeline::{FrameTimes, QuadPass, time_interleaved};
+use crate::reference::{DeStats, Reference, model_stats};
+use crate::representation::{Packing, TexelFormat, texture_bytes};
+use crate::scene::{Lighting, QuadScene};
+use crate::shaders::{ShaderLights, quad_module};
+use crate::textures::{pack_layers, upload};
+use crate::timing::{TimingSource, median};
+use serde::Serialize;
+use sharp_bundle::Bundle;
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct BenchOptions {
+    /// Frame width.
+    pub width: u32,
+    /// Frame height.
+    pub height: u32,
+    /// Timed frames per representation.
+    pub frames: u32,
+    /// Lighting.
+    pub lighting: Lighting,
+    /// Packings of the sharp rows (RGB and spectral rows use each packing's format).
+    pub packings: Vec<Packing>,
+    /// Include the 61-sample spectral rows.
+    pub spectral: bool,
+}
+
+/// One sharp basis to bench, with the name the generated header gives it.
+pub struct NamedBundle {
+    /// Name (file stem, or `fit-m8`).
+    pub name: String,
+    /// The bundle.
+    pub bundle: Bundle,
+}
+
+/// One line of the table.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    /// `rgb`, `sharp` or `spectral`.
+    pub representation: &'static str,
+    /// Values per texel: 3 (RGB), m, or 61.
+    pub m: usize,
+    /// `rgba32f-3` (alpha reserved), `rgba32f-4`, `rgba16f-3`, `rgba16f-4`.
+    pub packing: String,
+    /// Texture layers.
+    pub layers: usize,
+    /// Bytes of the material texture.
+    pub texture_bytes: u64,
+    /// Median milliseconds per frame (timestamp or wall, per the report's `timing`).
+    pub ms_per_frame: f64,
+    /// Median wall milliseconds per frame (submit to idle).
+    pub wall_ms_per_frame: f64,
+    /// `ms_per_frame` over the RGB row with the same texel format.
+    pub relative_cost: f64,
+    /// dE00 of the read-back image against the f64 spectral reference.
+    pub de00: DeStats,
+    /// dE00 of the same representation shaded on the CPU in f64 with the same (unrounded)
+    /// values: the representation's own error (the basis's, for sharp).
+    pub de00_cpu_f64: DeStats,
+    /// `de00 - de00_cpu_f64` (median, p99, max): what the GPU path (f32 arithmetic, texel
+    /// rounding) adds.
+    pub de00_added_by_gpu: [f64; 3],
+    /// Name of the basis (sharp rows).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub basis: Option<String>,
+}
+
+/// The whole bench result (the `--json` output).
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchReport {
+    /// `quad`.
+    pub scene: &'static str,
+    /// [width, height].
+    pub size: [u32; 2],
+    /// Timed frames per row.
+    pub frames: u32,
+    /// Source of `ms_per_frame`.
+    pub timing: TimingSource,
+    /// The adapter.
+    pub adapter: AdapterSummary,
+    /// `ambient` or `N lights`.
+    pub lighting: String,
+    /// Names of the lights.
+    pub lights: Vec<String>,
+    /// Distinct reflectances on the quad.
+    pub materials: usize,
+    /// Where the bases came from.
+    pub bases: String,
+    /// The rows.
+    pub rows: Vec<Row>,
+}
+
+/// One representation ready to render: its pass (which owns nothing the texture needs after
+/// binding, so the texture is kept alongside) and what its row reports.
+struct Prepared {
+    pass: QuadPass,
+    _texture: wgpu::Texture,
+    rep: crate::representation::Representation,
+    packing: Packing,
+    layers: usize,
+    bytes: u64,
+}
+
+/// Uploads the texture of `carrier` under `packing` and compiles its pass.
+fn prepare(
+    gpu: &Gpu,
+    scene: &QuadScene,
+    carrier: &Carrier,
+    packing: Packing,
+) -> Result<Prepared, GpuError> {
+    let rep = carrier.rep;
+    let layers = rep.layers(packing);
+    let limits = gpu.device.limits();
+    if layers as u32 > limits.max_texture_array_layers
+        || scene.width > limits.max_texture_dimension_2d
+        || scene.height > limits.max_texture_dimension_2d
+    {
+        return Err(GpuError::Input(format!(
+            "{}x{} x {layers} layers exceeds this adapter's texture limits",
+            scene.width, scene.height
+        )));
+    }
+    let data = pack_layers(&carrier.materials, &scene.texels, packing, layers);
+    let bytes = data.len() as u64;
+    debug_assert_eq!(
+        bytes,
+        texture_bytes(rep, packing, scene.width, scene.height)
+    );
+    let (texture, view) = upload(
+        &gpu.device,
+        &gpu.queue,
+        packing.format,
+        scene.width,
+        scene.height,
+        layers,
+        &data,
+    );
+    drop(data);
+    let lights = ShaderLights {
+        count: scene.lights.len(),
+        ambient: scene.lighting == Lighting::Ambient,
+    };
+    let wgsl = quad_module(rep, packing, lights, carrier.generated.as_deref());
+    let uniform = carriers::uniform(scene, carrier);
+    let pass = QuadPass::new(gpu, &wgsl, &view, &uniform, scene.width, scene.height)?;
+    Ok(Prepared {
+        pass,
+        _texture: texture,
+        rep,
+        packing,
+        layers,
+        bytes,
+    })
+}
+
+/// The row of a prepared representation, from its times and read-back image.
+fn finish_row(
+    scene: &QuadScene,
+    reference: &Reference,
+    carrier: &Carrier,
+    p: &Prepared,
+    times: &FrameTimes,
+    image: &[[f32; 4]],
+) -> Row {
+    let de00 = crate::reference::image_stats(reference, image);
+    let cpu = model_stats(scene, reference, &carrier.model);
+    Row {
+        representation: p.rep.kind(),
+        m: p.rep.values(),
+        packing: p.packing.to_string(),
+        layers: p.layers,
+        texture_bytes: p.bytes,
+        ms_per_frame: times.median_ms(),
+        wall_ms_per_frame: median(&times.wall_ms),
+        relative_cost: 0.0,
+        de00,
+        de00_cpu_f64: cpu,
+        de00_added_by_gpu: de00.minus(&cpu),
+        basis: None,
+    }
+}
+
+/// Renders and measures one representation.
+fn run_row(
+    gpu: &Gpu,
+    scene: &QuadScene,
+    reference: &Reference,
+    carrier: &Carrier,
+    packing: Packing,
+    frames: u32,
+) -> Result<(Row, TimingSource, Vec<[f32; 4]>), GpuError> {
+    let p = prepare(gpu, scene, carrier, packing)?;
+    let times = time_interleaved(gpu, &[&p.pass], frames)?.remove(0);
+    let image = p.pass.read_back(gpu)?;
+    let row = finish_row(scene, reference, carrier, &p, &times, &image);
+    Ok((row, times.source, image))
+}
+
+/// Runs the quad bench on `gpu` for `bundles` (one sharp row per bundle and packing), plus
+/// RGB (one row per texel format in use) and, if asked, spectral (four values per texel).
+/// `progress` is called with a line before each row.
+pub fn run_quad(
+    gpu: &Gpu,
+    opts: &BenchOptions,
+    bundles: &[NamedBundle],
+    bases: &str,
+    progress: &mut dyn FnMut(&str),
+) -> Result<BenchReport, GpuError> {
+    if opts.packings.is_empty() {
+        return Err(GpuError::Input("no packing selected".into()));
+    }
+    let scene = QuadScene::new(opts.width, opts.height, opts.lighting)?;
+    progress("computing the f64 spectral reference");
+    let reference = Reference::new(&scene);
+    let mut formats: Vec<TexelFormat> = Vec::new();
+    for p in &opts.packings {
+        if !formats.contains(&p.format) {
+            formats.push(p.format);
+        }
+    }
+    // Every representation is prepared first and the frames are interleaved (frame f of
+    // every representation, then frame f + 1), so that load from other processes on a shared
+    // machine (lavapipe runs on the CPU) drifts into every row alike.
+    let mut carriers_list: Vec<(Carrier, Option<String>)> = vec![(carriers::rgb(&scene), None)];
+    let mut plan: Vec<(usize, Packing)> = formats
+        .iter()
+        .map(|&format| {
+            (
+                0,
+                Packing {
+                    format,
+                    per_texel: 3,
+                },
+            )
+        })
+        .collect();
+    for b in bundles {
+        carriers_list.push((
+            carriers::sharp(&scene, &b.bundle, &b.name)?,
+            Some(b.name.clone()),
+        ));
+        let c = carriers_list.len() - 1;
+        plan.extend(opts.packings.iter().map(|&p| (c, p)));
+    }
+    if opts.spectral {
+        carriers_list.push((carriers::spectral(&scene)?, None));
+        let c = carriers_list.len() - 1;
+        plan.extend(formats.iter().map(|&format| {
+            (
+                c,
+                Packing {
+                    format,
+                    per_texel: 4,
+                },
+            )
+        }));
+    }
+    let mut prepared = Vec::with_capacity(plan.len());
+    for &(c, p) in &plan {
+        let carrier = &carriers_list[c].0;
+        progress(&format!(
+            "preparing {} {} {p}",
+            carrier.rep.kind(),
+            carrier.rep.values()
+        ));
+        prepared.push(prepare(gpu, &scene, carrier, p)?);
+    }
+    progress(&format!(
+        "timing {} frames of {} representations, interleaved",
+        opts.frames,
+        prepared.len()
+    ));
+    let passes: Vec<&QuadPass> = prepared.iter().map(|p| &p.pass).collect();
+    let times = time_interleaved(gpu, &passes, opts.frames)?;
+    let mut rows = Vec::new();
+    let mut sources = Vec::new();
+    for ((&(c, _), p), t) in plan.iter().zip(&prepared).zip(&times) {
+        let (carrier, basis) = &carriers_list[c];
+        let image = p.pass.read_back(gpu)?;
+        let mut row = finish_row(&scene, &reference, carrier, p, t, &image);
+        row.basis = basis.clone();
+        rows.push(row);
+        sources.push(t.source);
+    }
+    // One source for the whole table: wall if any row fell back to it.
+    let timing = if sources.iter().all(|s| *s == TimingSource::Timestamp) {
+        TimingSource::Timestamp
+    } else {
+        for r in &mut rows {
+            r.ms_per_frame = r.wall_ms_per_frame;
+        }
+        TimingSource::Wall
+    };
+    let base: Vec<(String, f64)> = rows
+        .iter()
+        .filter(|r| r.representation == "rgb")
+        .map(|r| (r.packing[..7].to_string(), r.ms_per_frame))
+        .collect();
+    for r in &mut rows {
+        let fmt = &r.packing[..7];
+        r.relative_cost = base
+            .iter()
+            .find(|(f, _)| f == fmt)
+            .map(|(_, ms)| if *ms > 0.0 { r.ms_per_frame / ms } else { 0.0 })
+            .unwrap_or(0.0);
+    }
+    Ok(BenchReport {
+        scene: "quad",
+        size: [opts.width, opts.height],
+        frames: opts.frames,
+        timing,
+        adapter: gpu.adapter.clone(),
+        lighting: opts.lighting.label(),
+        lights: scene.lights.iter().map(|l| l.name.clone()).collect(),
+        materials: scene.palette.len(),
+        bases: bases.to_string(),
+        rows,
+    })
+}
+
+/// Renders one representation once and returns the read-back image (row-major RGBA) and its
+/// row (timed over `frames` frames); for tests and tools.
+pub fn render_once(
+    gpu: &Gpu,
+    scene: &QuadScene,
+    carrier: &Carrier,
+    packing: Packing,
+    frames: u32,
+) -> Result<(Row, Vec<[f32; 4]>), GpuError> {
+    let reference = Reference::new(scene);
+    let (row, _, image) = run_row(gpu, scene, &reference, carrier, packing, frames)?;
+    Ok((row, image))
+}
