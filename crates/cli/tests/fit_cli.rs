@@ -292,7 +292,7 @@ fn bad_inputs_give_clear_errors_and_no_output() {
             "--m",
             "62",
         ],
-        &["m = 62"],
+        &["--m 62", "at most 16"],
     );
     run(
         &[

@@ -421,7 +421,7 @@ fn crafted_bundles_with_valid_checksums_are_refused_by_their_contents() {
     });
     let t = Instant::now();
     for (p, expected) in [
-        (&huge_n, "above the limit of 10000 samples"),
+        (&huge_n, "above the limit of 2001 samples"),
         (&observer, "unknown observer"),
         (&white, "white XYZ"),
         (&k, "XYZ scale"),
