@@ -89,10 +89,13 @@ pub fn scene_request(loaded: &LoadedScene, m: MChoice) -> FitRequest {
 /// Warnings for scene lights and reflectances that the bundle's fit did not include.
 pub fn coverage_warnings(bundle: &Bundle, loaded: &LoadedScene) -> Vec<String> {
     let mut out = Vec::new();
+    // The scene's light itself (what `fit --scene` fits, named by the scene's light choice)
+    // covers every source it is made of.
+    let light_fitted = bundle.in_fit_light(&loaded.light.name).is_some();
     let missing_lights: Vec<&str> = loaded
         .light_sources
         .iter()
-        .filter(|l| bundle.in_fit_light(l).is_none())
+        .filter(|l| !light_fitted && bundle.in_fit_light(l).is_none())
         .map(|s| s.as_str())
         .collect();
     if !missing_lights.is_empty() {
