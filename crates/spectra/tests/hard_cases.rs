@@ -449,3 +449,29 @@ fn deeply_nested_json_is_an_error_not_a_stack_overflow() {
     .unwrap_err();
     assert!(e.to_string().contains("deep.json"), "{e}");
 }
+
+/// A file of a million bad rows stops after `MAX_DIAGNOSTICS` problems with one error saying
+/// so: its diagnostics cost neither memory nor a screenful per row.
+#[test]
+fn millions_of_bad_rows_stop_after_the_diagnostic_limit() {
+    use sharp_spectra::ingest::csv::MAX_DIAGNOSTICS;
+    let mut text = String::from("wavelength_nm,x\n");
+    for i in 0..200_000 {
+        text.push_str(&format!("bad{i},0.5\n"));
+    }
+    let e = read_bytes(text.as_bytes(), Path::new("bad.csv"), &illuminant_opts()).unwrap_err();
+    // The limit, the "stopping" error, and at most the per-spectrum checks that follow.
+    let n = e.diagnostics.len();
+    assert!(
+        (MAX_DIAGNOSTICS + 1..=MAX_DIAGNOSTICS + 3).contains(&n),
+        "{n} diagnostics"
+    );
+    let stop = e.diagnostics[MAX_DIAGNOSTICS].to_string();
+    assert!(stop.contains("stopping here"), "{stop}");
+    // The first problem is the first bad row, line 2.
+    assert!(
+        e.diagnostics[0].to_string().contains(":2:"),
+        "{}",
+        e.diagnostics[0]
+    );
+}

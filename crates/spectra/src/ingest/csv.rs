@@ -100,6 +100,24 @@ pub(crate) fn split_records(
 /// Most fields one record (line) may have: a spreadsheet has at most 16384 columns.
 pub const MAX_FIELDS_PER_RECORD: usize = 100_000;
 
+/// Diagnostics kept per file: past this many, parsing stops with one more error saying so,
+/// so that a file of millions of bad rows costs neither memory nor a screenful per row.
+pub const MAX_DIAGNOSTICS: usize = 1000;
+
+/// True (after pushing the "stopping" error) once `diags` holds [`MAX_DIAGNOSTICS`].
+fn too_many(diags: &mut Vec<Diagnostic>, line: usize) -> bool {
+    if diags.len() < MAX_DIAGNOSTICS {
+        return false;
+    }
+    diags.push(
+        Diagnostic::error(format!(
+            "more than {MAX_DIAGNOSTICS} problems: stopping here (fix the ones above first)"
+        ))
+        .at(line, 1),
+    );
+    true
+}
+
 /// The records of a text, one at a time: a parser keeps only the record it is looking at, so
 /// reading a file takes memory for the text and the numbers kept, not for every field of every
 /// line (which cost about 30 bytes per input byte). Comment lines, blank lines and trailing
@@ -420,6 +438,9 @@ fn parse_wide(
         return Vec::new();
     }
     for r in rows {
+        if too_many(diags, r.line) {
+            break;
+        }
         if r.fields.len() != width {
             diags.push(ragged(&r, width));
             continue;
@@ -481,6 +502,9 @@ fn parse_long(
     let width = header.fields.len();
     let mut out = Vec::new();
     for r in rows {
+        if too_many(diags, r.line) {
+            break;
+        }
         if r.fields.len() != width {
             diags.push(ragged(&r, width));
             continue;
