@@ -425,3 +425,59 @@ fn eval_rejects_corrupt_bundles() {
         );
     }
 }
+
+/// `fit --scene` fits exactly what the scene renders, names the scene file among its inputs,
+/// and rendering the scene with the bundle then warns about nothing.
+#[test]
+fn fit_scene_then_render_is_covered() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/scenes/cornell_box.toml");
+    let out = dir.path().join("box-a.sharp");
+    let o = sharp(&[
+        "fit",
+        "--scene",
+        path_str(&scene),
+        "--light",
+        "a",
+        "--m",
+        "3",
+        "--pairs",
+        "10",
+        "--out",
+        path_str(&out),
+        "--json",
+    ]);
+    let report: Value = serde_json::from_slice(&o.stdout).unwrap_or_else(|_| {
+        panic!(
+            "fit --scene failed:\n{}",
+            String::from_utf8_lossy(&o.stderr)
+        )
+    });
+    assert_eq!(report["lights"], serde_json::json!(["a"]));
+    assert!(
+        report["inputs"][0]["path"]
+            .as_str()
+            .unwrap()
+            .ends_with("cornell_box.toml")
+    );
+    let exr = dir.path().join("box.exr");
+    let r = sharp(&[
+        "render",
+        path_str(&scene),
+        "--carrier",
+        "sharp",
+        "--bundle",
+        path_str(&out),
+        "--light",
+        "a",
+        "--size",
+        "16x16",
+        "--spp",
+        "1",
+        "--out",
+        path_str(&exr),
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{err}");
+    assert!(!err.contains("warning"), "{err}");
+}

@@ -2,12 +2,14 @@
 //! the lights and reflectances a scene uses (a basis used outside its fit can be worse than
 //! RGB, so every tool that renders with a bundle says so).
 
-use crate::provenance::hash_set;
+use crate::error::PipelineError;
+use crate::provenance::{hash_file, hash_set};
 use crate::request::{FitRequest, MChoice};
 use sharp_bundle::Bundle;
-use sharp_spectra::{SampledSpectrum, SpectrumKind, SpectrumSet};
+use sharp_spectra::{Grid, SampledSpectrum, SpectrumKind, SpectrumSet};
 use sharp_trace::scene::Surface;
-use sharp_trace::scene_file::LoadedScene;
+use sharp_trace::scene_file::{LoadOptions, LoadedScene, load_scene};
+use std::path::Path;
 
 /// Second-bounce pairs the solver samples when a scene has many materials (it uses all
 /// pairs otherwise).
@@ -84,6 +86,29 @@ pub fn scene_request(loaded: &LoadedScene, m: MChoice) -> FitRequest {
     }
     req.inputs = Some(inputs);
     req
+}
+
+/// The request of `sharp fit --scene`: the scene file loaded on `grid` with `light` (the
+/// scene's default when `None`), its fit request, and the scene file's hash first among the
+/// inputs. Returns the scene's load warnings too.
+pub fn scene_file_request(
+    scene: &Path,
+    light: Option<String>,
+    grid: &Grid,
+    observer: &str,
+    m: MChoice,
+) -> Result<(FitRequest, Vec<String>), PipelineError> {
+    let opts = LoadOptions {
+        grid: *grid,
+        light,
+        observer: observer.to_string(),
+    };
+    let loaded = load_scene(scene, &opts).map_err(|e| PipelineError::Invalid(e.to_string()))?;
+    let warnings = loaded.warnings.iter().map(|w| w.to_string()).collect();
+    let mut req = scene_request(&loaded, m);
+    let file = hash_file(&scene.to_string_lossy())?;
+    req.inputs.get_or_insert_with(Vec::new).insert(0, file);
+    Ok((req, warnings))
 }
 
 /// Warnings for scene lights and reflectances that the bundle's fit did not include.

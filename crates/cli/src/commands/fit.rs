@@ -12,11 +12,10 @@ use sharp_basis::Solver;
 use sharp_basis::auto_m::{AUTO_M_MAX, AUTO_M_MIN, DEFAULT_TARGET_DE};
 use sharp_basis::evaluate::{DEFAULT_TWO_BOUNCE_PAIRS, LabReference};
 use sharp_colour::Observer;
-use sharp_pipeline::provenance::{hash_file, hash_specs};
-use sharp_pipeline::scene::scene_request;
+use sharp_pipeline::provenance::hash_specs;
+use sharp_pipeline::scene::scene_file_request;
 use sharp_pipeline::{FitRequest, FitRun, FitStage, MChoice, run_fit};
 use sharp_spectra::{Grid, SpectrumKind};
-use sharp_trace::scene_file::{LoadOptions, load_scene};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -172,7 +171,12 @@ fn request(args: &Args) -> Result<(FitRequest, PathBuf)> {
         );
     }
     let mut req = match &args.scene {
-        Some(scene) => scene_fit_request(scene, args.light.clone(), &grid, &observer_name, m)?,
+        Some(scene) => {
+            let (req, warnings) =
+                scene_file_request(scene, args.light.clone(), &grid, &observer_name, m)?;
+            warnings.iter().for_each(crate::output::warn);
+            req
+        }
         None => {
             let lights = load_lights(&args.lights, &grid)?;
             let materials = load_materials(&args.materials, &grid)?;
@@ -212,38 +216,7 @@ fn request(args: &Args) -> Result<(FitRequest, PathBuf)> {
     req.eval.two_bounce_pairs = args.pairs.unwrap_or(DEFAULT_TWO_BOUNCE_PAIRS);
     req.eval.pair_seed = req.fit.seed;
     req.record_timing = args.record_timing;
-    let mut inputs = hash_specs(&args.lights, &grid, SpectrumKind::Illuminant)?;
-    inputs.extend(hash_specs(
-        &args.materials,
-        &grid,
-        SpectrumKind::Reflectance,
-    )?);
-    req.inputs = Some(inputs);
     Ok((req, out))
-}
-
-/// The request of `--scene`: the scene's light and everything it renders, with the scene
-/// file's hash among the inputs.
-fn scene_fit_request(
-    scene: &Path,
-    light: Option<String>,
-    grid: &Grid,
-    observer: &str,
-    m: MChoice,
-) -> Result<FitRequest> {
-    let opts = LoadOptions {
-        grid: *grid,
-        light,
-        observer: observer.to_string(),
-    };
-    let loaded = load_scene(scene, &opts)?;
-    for w in &loaded.warnings {
-        crate::output::warn(w);
-    }
-    let mut req = scene_request(&loaded, m);
-    let file = hash_file(&scene.to_string_lossy())?;
-    req.inputs.get_or_insert_with(Vec::new).insert(0, file);
-    Ok(req)
 }
 
 /// The spinner message of a pipeline stage.
