@@ -62,6 +62,19 @@ pub struct FitRun {
     pub seconds: f64,
 }
 
+/// Refuses an m (named `what` in the message) that no fit on a grid of `n` samples accepts:
+/// outside 1..=[`MAX_M`], or not below n. Callers can check before loading any data.
+pub fn check_m(m: usize, n: usize, what: &str) -> Result<(), PipelineError> {
+    let top = MAX_M.min(n.saturating_sub(1));
+    if m == 0 || m > top {
+        return Err(PipelineError::Invalid(format!(
+            "{what} = {m} is outside 1..={top}: sharp fits at most {MAX_M} coefficients, \
+             and fewer than the grid's {n} samples"
+        )));
+    }
+    Ok(())
+}
+
 /// Refuses a request that cannot succeed, before any work starts.
 pub fn validate(req: &FitRequest) -> Result<(), PipelineError> {
     let invalid = |s: String| Err(PipelineError::Invalid(s));
@@ -81,16 +94,7 @@ pub fn validate(req: &FitRequest) -> Result<(), PipelineError> {
         check_light(light).map_err(PipelineError::Light)?;
     }
     let n = req.lights.grid.len();
-    let top = MAX_M.min(n - 1);
-    let check_m = |m: usize, what: &str| -> Result<(), PipelineError> {
-        if m == 0 || m > top {
-            return Err(PipelineError::Invalid(format!(
-                "{what} = {m} is outside 1..={top}: sharp fits at most {MAX_M} coefficients, \
-                 and fewer than the grid's {n} samples"
-            )));
-        }
-        Ok(())
-    };
+    let check_m = |m: usize, what: &str| check_m(m, n, what);
     match req.m {
         MChoice::Fixed(m) => check_m(m, "m")?,
         MChoice::Auto {

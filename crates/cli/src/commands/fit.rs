@@ -161,14 +161,9 @@ fn request(args: &Args) -> Result<(FitRequest, PathBuf)> {
     }
     let m = parse_m(args.m.as_deref().unwrap_or("6"), target_de)?;
     // Refuse an impossible m before loading or hashing anything.
-    if let MChoice::Fixed(m) = m
-        && m > sharp_pipeline::MAX_M.min(grid.len() - 1)
-    {
-        bail!(
-            "--m {m}: sharp fits at most {} coefficients (and fewer than the grid's {} samples)",
-            sharp_pipeline::MAX_M,
-            grid.len()
-        );
+    if let MChoice::Fixed(m) = m {
+        sharp_pipeline::run::check_m(m, grid.len(), "m")
+            .map_err(|e| anyhow::anyhow!("--m {m}: {e}"))?;
     }
     let mut req = match &args.scene {
         Some(scene) => {
