@@ -262,6 +262,10 @@ pub struct FitOutcome {
     pub rank: usize,
     /// Remarks: which start won, penalties, fallbacks.
     pub notes: Vec<String>,
+    /// The perceptual chain's own objective at m (the perceptual minimum P_m, relative
+    /// linearised-dE00 energy; never above the value at m - 1 in a nested fit), whichever
+    /// candidate was chosen; `None` for the spectral objective.
+    pub perceptual_cost: Option<f64>,
 }
 
 /// Why a fit failed.
@@ -375,6 +379,18 @@ pub fn fit_basis(
     NestedFitter::new(lights, materials, m, opts)?.fit(m)
 }
 
+/// [`fit_basis`] with the perceptual chain's candidates scored by `scorer` (the spectral
+/// objective ignores it).
+pub fn fit_basis_scored(
+    lights: &SpectrumSet,
+    materials: &SpectrumSet,
+    m: usize,
+    opts: &FitOptions,
+    scorer: Option<&dyn CandidateScorer>,
+) -> Result<FitOutcome, FitError> {
+    NestedFitter::new(lights, materials, m, opts)?.fit_scored(m, scorer)
+}
+
 /// Fits of m = 1, 2, ... on one set of lights and materials, sharing the data preparation
 /// (light weighting, signals, PCA, pair factors) and, when nested, each m's T as a start of
 /// the next: what [`fit_basis`] runs for one m and `--m auto` walks upward.
@@ -399,7 +415,39 @@ pub struct NestedFitter {
     /// T and cost of the last nested fit, and its m.
     prev: Option<(usize, DMatrix<f64>, f64)>,
     chain_notes: Vec<String>,
+    /// The last step of the perceptual chain (perceptual objective, nested fits).
+    perceptual: Option<PerceptualLink>,
+    /// The render-like check the perceptual chain chooses by (built on first use).
+    path_check: Option<Option<PathCheck>>,
+    /// The name of the scorer the current chain was scored by (`None`: the path check).
+    scorer_name: Option<String>,
 }
+
+/// One step of the perceptual chain at k: the perceptual minimum and the transform chosen
+/// by the path check.
+#[derive(Clone, Debug)]
+struct PerceptualLink {
+    k: usize,
+    perceptual: DMatrix<f64>,
+    perceptual_cost: f64,
+    chosen: DMatrix<f64>,
+    chosen_eval: Evaluation,
+    notes: Vec<String>,
+}
+
+/// Scores a candidate sharp basis of the perceptual chain, lower is better (e.g. the p99
+/// dE00 of a small render of the scene the basis is for). Without one the chain scores by
+/// [`PathCheck`].
+pub trait CandidateScorer: Sync {
+    /// What the score is, for the fit's notes (e.g. "preview render 96 x 96, 4 spp").
+    fn name(&self) -> String;
+    /// The score of `basis`; `None` when it cannot be scored (the candidate is then skipped).
+    fn score(&self, basis: &SharpBasis) -> Option<f64>;
+}
+
+/// Smallest m the perceptual chain starts at (below it the spectral fit is taken as is: with
+/// one or two vectors there is nothing for the chain to carry).
+pub const PERCEPTUAL_CHAIN_START: usize = 3;
 
 impl NestedFitter {
     /// Prepare fits of up to `m_max` vectors (validates the inputs and options; fails with
@@ -524,6 +572,9 @@ impl NestedFitter {
             rank,
             prev: None,
             chain_notes: Vec::new(),
+            perceptual: None,
+            path_check: None,
+            scorer_name: None,
         })
     }
 
@@ -594,16 +645,12 @@ impl NestedFitter {
         Ok((t, ev, vec![note], starts.len()))
     }
 
-    /// Refine the spectral fit `t` at m on the perceptual objective (direct: every one-bounce
-    /// signal and [`PERCEPTUAL_PAIRS`] seeded second-bounce pairs, or
-    /// `second_bounce_pairs` when set).
-    fn perceptual_refine(
-        &self,
-        m: usize,
-        t: &DMatrix<f64>,
-    ) -> Result<(DMatrix<f64>, Evaluation, String), FitError> {
+    /// The perceptual objective at k vectors (direct: every one-bounce signal and
+    /// [`PERCEPTUAL_PAIRS`] seeded second-bounce pairs, or `second_bounce_pairs` when
+    /// smaller), and a description of it.
+    fn perceptual_objective_at(&self, k: usize) -> Result<(Objective, String), FitError> {
         let opts = &self.opts;
-        let (qk, data) = self.data(m);
+        let (qk, data) = self.data(k);
         // perceptual targets are the colours of the materials as given; their weights scale
         // the residuals instead
         let data = FitData {
@@ -621,7 +668,7 @@ impl NestedFitter {
         let count = if opts.second_bounce_pairs == 0 {
             PERCEPTUAL_PAIRS
         } else {
-            opts.second_bounce_pairs
+            opts.second_bounce_pairs.min(PERCEPTUAL_PAIRS)
         };
         let pairs = (opts.bounces == 2).then(|| match &self.weights {
             None => sample_pairs(self.s.ncols(), count, opts.seed),
@@ -642,22 +689,120 @@ impl NestedFitter {
             adapt_to,
             self.weights.as_deref(),
         );
+        let signals = self.e.ncols() * (self.s.ncols() + pairs.as_ref().map_or(0, |p| p.len()));
+        let what = format!(
+            "linearised dE00 in {} Lab, direct form on {signals} signals: every one-bounce signal and {} sampled pairs per light",
+            opts.lab_reference.name(),
+            pairs.as_ref().map_or(0, |p| p.len())
+        );
+        Ok((objective, what))
+    }
+
+    /// One step of the perceptual chain at k, after the spectral solve gave `spectral`
+    /// (`ev_spectral` its evaluation): the perceptual minimum P_k (the better by the
+    /// perceptual objective of the refinements from the spectral T and from P_(k-1)
+    /// embedded, so the perceptual cost never rises with k), then the chosen C_k: the best by
+    /// the path check of the spectral T, P_k and C_(k-1) embedded (so the path-check p99
+    /// never rises with k either, beyond what the embedding's finite scale adds).
+    fn perceptual_step(
+        &mut self,
+        k: usize,
+        spectral: &DMatrix<f64>,
+        ev_spectral: &Evaluation,
+        scorer: Option<&dyn CandidateScorer>,
+    ) -> Result<(), FitError> {
+        let (objective, what) = self.perceptual_objective_at(k)?;
         let lm = LmOptions {
-            patience: opts.lm_patience,
+            patience: self.opts.lm_patience,
             ..LmOptions::default()
         };
-        let (t_p, ev, iters) = refine(&objective, t, &lm)
+        let prev = self.perceptual.as_ref().filter(|c| c.k + 1 == k).cloned();
+        let mut starts = vec![("the spectral fit".to_string(), spectral.clone())];
+        if let Some(c) = &prev
+            && let Some(t) = embed_start(&objective, &c.perceptual, self.opts.max_cond)
+        {
+            starts.push((format!("the perceptual fit of m = {} embedded", k - 1), t));
+        }
+        let refined: Vec<Option<(DMatrix<f64>, Evaluation, u64)>> = starts
+            .par_iter()
+            .map(|(_, t0)| refine(&objective, t0, &lm))
+            .collect();
+        let (best, (t_p, ev_p, iters)) = refined
+            .into_iter()
+            .enumerate()
+            .filter_map(|(i, r)| r.map(|r| (i, r)))
+            .min_by(|a, b| a.1.1.total.total_cmp(&b.1.1.total).then(a.0.cmp(&b.0)))
             .ok_or(FitError::Numerical("perceptual refinement diverged"))?;
-        let signals = self.e.ncols() * (self.s.ncols() + pairs.as_ref().map_or(0, |p| p.len()));
-        Ok((
-            t_p,
-            ev,
-            format!(
-                "perceptual objective (linearised dE00 in {} Lab, direct form on {signals} signals: every one-bounce signal and {} sampled pairs per light), refined from the spectral fit ({iters} Jacobians)",
-                opts.lab_reference.name(),
-                pairs.as_ref().map_or(0, |p| p.len())
-            ),
-        ))
+        let mut notes = vec![format!(
+            "perceptual objective ({what}), refined from {} ({iters} Jacobians; {} starts)",
+            starts[best].0,
+            starts.len()
+        )];
+        // Candidates for the transform a renderer gets, scored by render-like paths (or the
+        // caller's scorer, e.g. a preview render of the scene).
+        let (qk, _) = self.data(k);
+        let grid = self.grid;
+        if scorer.is_none() && self.path_check.is_none() {
+            self.path_check = Some(PathCheck::new(
+                &self.grid,
+                &self.e,
+                &self.s_raw,
+                self.weights.as_deref(),
+                self.opts.lab_reference,
+                self.opts.seed,
+            ));
+        }
+        let check = self.path_check.as_ref().and_then(|c| c.as_ref());
+        let score = |t: &DMatrix<f64>| match scorer {
+            Some(s) => make_basis(grid, qk.clone(), t.clone()).and_then(|b| s.score(&b)),
+            None => {
+                let tinv = t.clone().try_inverse()?;
+                let pinv = tinv * qk.transpose();
+                check?.errors(&(&qk * t), &pinv).map(|e| e.p99)
+            }
+        };
+        let score_name = scorer.map_or_else(
+            || "path check (paths of 1-5 reflections, p99 dE00)".to_string(),
+            |s| s.name(),
+        );
+        let mut candidates: Vec<(String, DMatrix<f64>, Evaluation)> = vec![
+            ("spectral".into(), spectral.clone(), *ev_spectral),
+            ("perceptual".into(), t_p.clone(), ev_p),
+        ];
+        if let Some(c) = &prev
+            && let Some(t) = embed_start(&objective, &c.chosen, self.opts.max_cond)
+            && let Some((ev, _)) = objective.evaluate(&t, false)
+        {
+            candidates.push((format!("the chosen T of m = {} embedded", k - 1), t, ev));
+        }
+        let scores: Vec<Option<f64>> = candidates.iter().map(|c| score(&c.1)).collect();
+        let chosen = scores
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| candidates[*i].2.cond <= self.opts.max_cond * 1.05)
+            .filter_map(|(i, s)| s.map(|s| (i, s)))
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+            .map_or(1, |(i, _)| i);
+        notes.push(format!(
+            "{score_name}: {}; the {} T kept",
+            candidates
+                .iter()
+                .zip(&scores)
+                .map(|(c, s)| format!("{} {}", c.0, s.map_or("-".into(), |v| format!("{v:.3}"))))
+                .collect::<Vec<_>>()
+                .join(", "),
+            candidates[chosen].0
+        ));
+        let (_, t_c, ev_c) = candidates.swap_remove(chosen);
+        self.perceptual = Some(PerceptualLink {
+            k,
+            perceptual: t_p,
+            perceptual_cost: ev_p.total,
+            chosen: t_c,
+            chosen_eval: ev_c,
+            notes,
+        });
+        Ok(())
     }
 
     /// The constrained refinement of `--nonnegative` from the unconstrained `t` (see
@@ -707,7 +852,25 @@ impl NestedFitter {
     /// The fit at `m` (at most [`NestedFitter::m_max`]). Nested reduced and direct fits first
     /// fit every smaller m not fitted yet; calls with increasing m reuse that work.
     pub fn fit(&mut self, m: usize) -> Result<FitOutcome, FitError> {
+        self.fit_scored(m, None)
+    }
+
+    /// [`NestedFitter::fit`] with the perceptual chain's candidates scored by `scorer`
+    /// instead of the path check. A chain is scored one way: changing the scorer between
+    /// calls restarts it.
+    pub fn fit_scored(
+        &mut self,
+        m: usize,
+        scorer: Option<&dyn CandidateScorer>,
+    ) -> Result<FitOutcome, FitError> {
         let opts = self.opts.clone();
+        let scorer_name = scorer.map(|s| s.name());
+        if self.scorer_name != scorer_name {
+            self.prev = None;
+            self.chain_notes.clear();
+            self.perceptual = None;
+            self.scorer_name = scorer_name;
+        }
         let n = self.grid.len();
         if m == 0 || m > self.m_max() {
             return Err(FitError::InvalidM { m, n });
@@ -723,6 +886,7 @@ impl NestedFitter {
             }
         }
         let mut notes = Vec::new();
+        let mut perceptual_cost: Option<f64> = None;
         let (qk, data) = self.data(m);
         let data = FitData { q: &qk, ..data };
         let objective = objective_for(&data, opts.solver);
@@ -770,11 +934,13 @@ impl NestedFitter {
                 (t, ev, p)
             }
             Solver::Direct | Solver::Reduced => {
+                let perceptual = opts.objective == FitObjective::Perceptual;
                 let result = if opts.nested {
                     // restart the chain if m is below what was already fitted
                     if self.prev.as_ref().is_some_and(|(k, _, _)| *k >= m) {
                         self.prev = None;
                         self.chain_notes.clear();
+                        self.perceptual = None;
                     }
                     let first = self.prev.as_ref().map_or(1, |(k, _, _)| k + 1);
                     let mut last = None;
@@ -790,50 +956,44 @@ impl NestedFitter {
                                 k - 1
                             ));
                         }
+                        if perceptual && (k >= PERCEPTUAL_CHAIN_START || k == m) {
+                            let before = self.perceptual.as_ref().map(|c| c.perceptual_cost);
+                            self.perceptual_step(k, &t, &ev, scorer)?;
+                            if let (Some(b), Some(c)) = (before, &self.perceptual)
+                                && c.perceptual_cost > b * (1.0 + 1e-9)
+                            {
+                                self.chain_notes.push(format!(
+                                    "m = {k}: perceptual cost {:.6e} above m = {} ({b:.6e})",
+                                    c.perceptual_cost,
+                                    k - 1
+                                ));
+                            }
+                        }
                         self.prev = Some((k, t.clone(), ev.total));
                         last = Some((t, ev, solve_notes, count));
                     }
                     notes.extend(self.chain_notes.iter().cloned());
                     last.ok_or(FitError::Numerical("empty nested chain"))?
                 } else {
-                    self.solve_at(m, None)?
+                    let r = self.solve_at(m, None)?;
+                    if perceptual {
+                        self.perceptual = None;
+                        self.perceptual_step(m, &r.0, &r.1, scorer)?;
+                    }
+                    r
                 };
                 let (mut t, mut ev, solve_notes, count) = result;
                 notes.extend(solve_notes);
-                if opts.objective == FitObjective::Perceptual {
-                    let (t_p, ev_p, note) = self.perceptual_refine(m, &t)?;
-                    notes.push(note);
-                    // Keep the perceptual T only where multi-bounce paths agree: a T can
-                    // be better on one and two bounces and let a coefficient grow over five.
-                    let check = PathCheck::new(
-                        &self.grid,
-                        &self.e,
-                        &self.s_raw,
-                        self.weights.as_deref(),
-                        opts.lab_reference,
-                        opts.seed,
-                    );
-                    let score = |t: &DMatrix<f64>| {
-                        let tinv = t.clone().try_inverse()?;
-                        let pinv = tinv * qk.transpose();
-                        check.as_ref()?.errors(&(&qk * t), &pinv).map(|e| e.p99)
-                    };
-                    match (score(&t), score(&t_p)) {
-                        (Some(spectral), Some(perceptual)) if spectral < perceptual => {
-                            notes.push(format!(
-                                "path check (paths of 1-5 reflections): the spectral T kept (p99 {spectral:.3} dE00 against {perceptual:.3} for the perceptual T)"
-                            ));
-                        }
-                        (spectral, perceptual) => {
-                            notes.push(format!(
-                                "path check (paths of 1-5 reflections): the perceptual T kept (p99 {} against {} for the spectral T)",
-                                perceptual.map_or("-".into(), |v| format!("{v:.3}")),
-                                spectral.map_or("-".into(), |v| format!("{v:.3}"))
-                            ));
-                            t = t_p;
-                            ev = ev_p;
-                        }
-                    }
+                if perceptual {
+                    let link = self
+                        .perceptual
+                        .as_ref()
+                        .filter(|c| c.k == m)
+                        .ok_or(FitError::Numerical("the perceptual chain did not reach m"))?;
+                    notes.extend(link.notes.iter().cloned());
+                    perceptual_cost = Some(link.perceptual_cost);
+                    t = link.chosen.clone();
+                    ev = link.chosen_eval;
                 }
                 if ev.cond > opts.max_cond * 1.05 {
                     return Err(FitError::IllConditioned {
@@ -878,6 +1038,7 @@ impl NestedFitter {
             singular_values: self.singular_values.clone(),
             rank: self.rank,
             notes,
+            perceptual_cost,
         })
     }
 }

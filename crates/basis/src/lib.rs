@@ -46,8 +46,8 @@ pub mod signals;
 use sharp_model::{report, stats};
 
 pub use fit::{
-    FitError, FitObjective, FitOptions, FitOutcome, NestedFitter, Solver, SpectralWeighting,
-    fit_basis,
+    CandidateScorer, FitError, FitObjective, FitOptions, FitOutcome, NestedFitter, Solver,
+    SpectralWeighting, fit_basis, fit_basis_scored,
 };
 pub use pca::{pca_basis, signal_rank};
 pub use sharp_model::{

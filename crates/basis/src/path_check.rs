@@ -8,12 +8,13 @@
 //! dE00 from a T whose two-bounce p99 was 1.7). This check scores a T on pixel-like colours
 //!
 //! ```text
-//! c = E o S_1 o (1 + r S_2 o (1 + r S_3 o (1 + r S_4 o (1 + r S_5))))
+//! c = b E o S_1 o (1 + r S_2 o (1 + r S_3 o (1 + r S_4 o (1 + r S_5))))
 //! ```
 //!
 //! (the sum of the paths of one to five reflections that start at the seen material S_1,
-//! with the interreflection factor r = [`INTERREFLECTION`]), for sequences of materials drawn
-//! in proportion to their weights, in the evaluation's Lab. The fitter uses it to choose among
+//! with an interreflection factor r drawn in [`INTERREFLECTION`] and a brightness b drawn in
+//! [`BRIGHTNESS`] per sequence: pixels of a rendered image are mostly darker than its white),
+//! for sequences of materials drawn in proportion to their weights, in the evaluation's Lab. The fitter uses it to choose among
 //! candidate transforms (spectral, perceptual) without ever rendering.
 
 use crate::evaluate::{LabReference, d65_white};
@@ -29,8 +30,14 @@ use sharp_spectra::Grid;
 pub const PATH_REFLECTIONS: usize = 5;
 
 /// Weight of each further reflection in the pixel-like sum (the share of light a diffuse
-/// surface receives back from the rest of a closed room is of this order).
-pub const INTERREFLECTION: f64 = 0.5;
+/// surface receives back from the rest of a closed room is of this order): each sequence
+/// draws its own factor uniformly in this range.
+pub const INTERREFLECTION: (f64, f64) = (0.2, 0.8);
+
+/// Brightness of a pixel-like colour relative to the light's white: each sequence draws its
+/// own, log-uniformly in this range (a rendered image's pixels are mostly darker than its
+/// white, where CIEDE2000 is most sensitive to relative error).
+pub const BRIGHTNESS: (f64, f64) = (0.05, 1.0);
 
 /// Material sequences the check draws per light.
 pub const PATH_SAMPLES: usize = 2000;
@@ -41,23 +48,34 @@ pub const PATH_SAMPLES: usize = 2000;
 pub struct PathCheck {
     lights: Vec<DVector<f64>>,
     materials: DMatrix<f64>,
-    sequences: Vec<[usize; PATH_REFLECTIONS]>,
+    sequences: Vec<PathSample>,
     /// Per light: XYZ readout (3 x n, adapted and scaled) and the Lab white.
     readouts: Vec<(DMatrix<f64>, Xyz)>,
     exact: Vec<Vec<Lab>>,
 }
 
+/// One drawn pixel-like colour: the materials met, the interreflection factor and the
+/// brightness.
+#[derive(Clone, Copy, Debug)]
+struct PathSample {
+    materials: [usize; PATH_REFLECTIONS],
+    r: f64,
+    brightness: f64,
+}
+
 /// The pixel-like colour of one sequence from per-sample (or per-coefficient) factors:
-/// Horner's form of the path sum.
-fn path_sum(light: &[f64], s: &[&[f64]; PATH_REFLECTIONS]) -> Vec<f64> {
+/// Horner's form of the path sum, times the brightness.
+fn path_sum(light: &[f64], s: &[&[f64]; PATH_REFLECTIONS], r: f64, brightness: f64) -> Vec<f64> {
     let len = light.len();
     let mut acc = vec![1.0; len];
     for k in (1..PATH_REFLECTIONS).rev() {
         for i in 0..len {
-            acc[i] = 1.0 + INTERREFLECTION * s[k][i] * acc[i];
+            acc[i] = 1.0 + r * s[k][i] * acc[i];
         }
     }
-    (0..len).map(|i| light[i] * s[0][i] * acc[i]).collect()
+    (0..len)
+        .map(|i| brightness * light[i] * s[0][i] * acc[i])
+        .collect()
 }
 
 impl PathCheck {
@@ -123,12 +141,20 @@ impl PathCheck {
                 .collect()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9A7C_11E5);
-        let sequences: Vec<[usize; PATH_REFLECTIONS]> = (0..PATH_SAMPLES)
+        let sequences: Vec<PathSample> = (0..PATH_SAMPLES)
             .map(|_| {
-                std::array::from_fn(|_| {
+                let materials = std::array::from_fn(|_| {
                     let u: f64 = rng.random_range(0.0..1.0);
                     cdf.partition_point(|&c| c <= u).min(q - 1)
-                })
+                });
+                let r = rng.random_range(INTERREFLECTION.0..INTERREFLECTION.1);
+                let (lo, hi) = (BRIGHTNESS.0.ln(), BRIGHTNESS.1.ln());
+                let brightness = rng.random_range(lo..hi).exp();
+                PathSample {
+                    materials,
+                    r,
+                    brightness,
+                }
             })
             .collect();
         let mut check = PathCheck {
@@ -146,8 +172,9 @@ impl PathCheck {
                     .iter()
                     .map(|seq| {
                         let cols: [&[f64]; PATH_REFLECTIONS] =
-                            std::array::from_fn(|k| check.column(seq[k]));
-                        check.lab(l, &DVector::from_vec(path_sum(light, &cols)))
+                            std::array::from_fn(|k| check.column(seq.materials[k]));
+                        let c = path_sum(light, &cols, seq.r, seq.brightness);
+                        check.lab(l, &DVector::from_vec(c))
                     })
                     .collect()
             })
@@ -183,9 +210,11 @@ impl PathCheck {
         for (l, light) in self.lights.iter().enumerate() {
             let e = pinv * light;
             for (seq, exact) in self.sequences.iter().zip(&self.exact[l]) {
-                let cols: [&[f64]; PATH_REFLECTIONS] =
-                    std::array::from_fn(|k| &coeffs.as_slice()[seq[k] * m..(seq[k] + 1) * m]);
-                let c = DVector::from_vec(path_sum(e.as_slice(), &cols));
+                let cols: [&[f64]; PATH_REFLECTIONS] = std::array::from_fn(|k| {
+                    let j = seq.materials[k];
+                    &coeffs.as_slice()[j * m..(j + 1) * m]
+                });
+                let c = DVector::from_vec(path_sum(e.as_slice(), &cols, seq.r, seq.brightness));
                 de.push(delta_e_2000(*exact, self.lab(l, &(basis * c))));
             }
         }
@@ -233,13 +262,13 @@ mod tests {
         let light = [2.0];
         let s = [[0.5], [0.4], [0.3], [0.2], [0.1]];
         let cols: [&[f64]; PATH_REFLECTIONS] = std::array::from_fn(|k| &s[k][..]);
-        let r = INTERREFLECTION;
+        let r = 0.5;
         let mut explicit = 0.0;
         let mut prod = 2.0;
         for (k, sk) in s.iter().enumerate() {
             prod *= sk[0] * if k > 0 { r } else { 1.0 };
             explicit += prod;
         }
-        assert!((path_sum(&light, &cols)[0] - explicit).abs() < 1e-15);
+        assert!((path_sum(&light, &cols, r, 0.25)[0] - 0.25 * explicit).abs() < 1e-15);
     }
 }

@@ -35,11 +35,13 @@
 //! ```
 
 pub mod error;
+pub mod preview;
 pub mod provenance;
 pub mod request;
 pub mod run;
 pub mod scene;
 
 pub use error::PipelineError;
+pub use preview::PreviewScorer;
 pub use request::{FitRequest, MAX_M, MChoice};
-pub use run::{FitRun, FitStage, run_fit};
+pub use run::{FitRun, FitStage, run_fit, run_fit_scored};

@@ -7,7 +7,7 @@ use crate::request::{FitRequest, MAX_M, MChoice};
 use sharp_basis::auto_m::{AutoMOptions, auto_m};
 use sharp_basis::evaluate::{Baseline, evaluate};
 use sharp_basis::pairs::two_bounce_pairs;
-use sharp_basis::{FitOptions, FitOutcome, Solver, fit_basis};
+use sharp_basis::{CandidateScorer, FitOptions, FitOutcome, Solver, fit_basis, fit_basis_scored};
 use sharp_bundle::{Bundle, BundleOptions};
 use sharp_model::FitReport;
 use sharp_spectra::check_light;
@@ -123,6 +123,17 @@ pub fn run_fit(
     req: &FitRequest,
     progress: &mut dyn FnMut(FitStage),
 ) -> Result<FitRun, PipelineError> {
+    run_fit_scored(req, progress, None)
+}
+
+/// [`run_fit`] with the perceptual chain's candidates scored by `scorer` (e.g.
+/// [`crate::scene::PreviewScorer`], a small render of the scene) instead of the path check.
+/// `--m auto` walks are not scored this way (they use the path check).
+pub fn run_fit_scored(
+    req: &FitRequest,
+    progress: &mut dyn FnMut(FitStage),
+    scorer: Option<&dyn CandidateScorer>,
+) -> Result<FitRun, PipelineError> {
     validate(req)?;
     let started = Instant::now();
     let (lights, materials) = (&req.lights, &req.materials);
@@ -152,7 +163,7 @@ pub fn run_fit(
                 m,
                 solver: req.fit.solver.name(),
             });
-            let outcome = fit_basis(lights, materials, m, &fit_opts)
+            let outcome = fit_basis_scored(lights, materials, m, &fit_opts, scorer)
                 .map_err(|source| PipelineError::Fit { m, source })?;
             (outcome, None)
         }

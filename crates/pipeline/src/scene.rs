@@ -143,14 +143,15 @@ pub fn scene_request(loaded: &LoadedScene, m: MChoice) -> FitRequest {
 
 /// The request of `sharp fit --scene`: the scene file loaded on `grid` with `light` (the
 /// scene's default when `None`), its fit request, and the scene file's hash first among the
-/// inputs. Returns the scene's load warnings too.
+/// inputs. Returns the scene's load warnings and the loaded scene too (a
+/// [`crate::PreviewScorer`] renders it).
 pub fn scene_file_request(
     scene: &Path,
     light: Option<String>,
     grid: &Grid,
     observer: &str,
     m: MChoice,
-) -> Result<(FitRequest, Vec<String>), PipelineError> {
+) -> Result<(FitRequest, Vec<String>, LoadedScene), PipelineError> {
     let opts = LoadOptions {
         grid: *grid,
         light,
@@ -161,7 +162,7 @@ pub fn scene_file_request(
     let mut req = scene_request(&loaded, m);
     let file = hash_file(&scene.to_string_lossy())?;
     req.inputs.get_or_insert_with(Vec::new).insert(0, file);
-    Ok((req, warnings))
+    Ok((req, warnings, loaded))
 }
 
 /// Warnings for scene lights and reflectances that the bundle's fit did not include.

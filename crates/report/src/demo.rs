@@ -3,7 +3,7 @@
 //! colour carrier on the same paths, measures cost and per-pixel CIEDE2000 against the full
 //! spectral render, and writes bundles, images, `report.json`, `report.html` and the plot.
 
-use crate::compare::{delta_e_2000_map, reference_white};
+use crate::compare::{d65_adapted_de_map, reference_white};
 use crate::de_map::{de_map_png, nice_scale};
 use crate::fit_scene::fit_scene;
 use crate::gpu_section::{GpuPlan, gpu_section};
@@ -17,7 +17,7 @@ use crate::{DemoError, html, plot};
 use crate::{plot_basis, plot_m};
 use sharp_basis::Solver;
 use sharp_basis::evaluate::{EvalOptions, LabReference, evaluate};
-use sharp_colour::{Cat, Observer, RgbSpace, Xyz, cat_matrix};
+use sharp_colour::{Observer, RgbSpace};
 use sharp_model::error_stats_of_present;
 use sharp_pipeline::FitRun;
 use sharp_spectra::Grid;
@@ -92,27 +92,6 @@ pub fn default_scene() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../..")
         .join(relative)
-}
-
-/// Per-pixel dE00 with Lab after Bradford adaptation from the scene light's white to D65.
-fn d65_adapted_de(reference: &XyzImage, test: &XyzImage, light_white: Xyz) -> Vec<Option<f64>> {
-    let d65 = Xyz::new(
-        0.95047 * light_white.y,
-        light_white.y,
-        1.08883 * light_white.y,
-    );
-    let cat = cat_matrix(Cat::Bradford, light_white, d65);
-    let adapt = |px: &[[f32; 3]]| -> Vec<[f32; 3]> {
-        px.iter()
-            .map(|p| {
-                let v = cat * nalgebra::Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64);
-                [v[0] as f32, v[1] as f32, v[2] as f32]
-            })
-            .collect()
-    };
-    let mut r = reference.clone();
-    r.pixels = adapt(&reference.pixels);
-    delta_e_2000_map(&r, &adapt(&test.pixels), d65)
 }
 
 struct Case {
@@ -424,7 +403,8 @@ pub fn run_demo(
         let des: Vec<Option<Vec<Option<f64>>>> = images
             .iter()
             .map(|(_, image)| {
-                (!image.pixels.is_empty()).then(|| d65_adapted_de(&reference, image, white))
+                (!image.pixels.is_empty())
+                    .then(|| d65_adapted_de_map(&reference, &image.pixels, white))
             })
             .collect();
         let shared_scale = nice_scale(

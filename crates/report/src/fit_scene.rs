@@ -4,11 +4,11 @@
 //! Lab after Bradford adaptation to D65.
 
 use crate::DemoError;
-use sharp_basis::Solver;
 use sharp_basis::evaluate::{Baseline, LabReference};
+use sharp_basis::{CandidateScorer, FitObjective, Solver};
 use sharp_colour::Observer;
 use sharp_pipeline::scene::scene_request;
-use sharp_pipeline::{FitRun, MChoice, run_fit};
+use sharp_pipeline::{FitRun, MChoice, PreviewScorer, run_fit_scored};
 use sharp_trace::scene_file::LoadedScene;
 
 /// Fits `m` coefficients with `solver` for the scene's light and materials, evaluates it
@@ -30,7 +30,17 @@ pub fn fit_scene(
     req.eval.two_bounce_pairs = pairs;
     req.eval.baselines = vec![Baseline::Rgb, Baseline::Pca];
     req.drew_finlayson_baseline = false;
-    run_fit(&req, &mut |_| {}).map_err(|e| {
+    let preview = match req.fit.objective {
+        FitObjective::Perceptual => Some(PreviewScorer::new(loaded, observer).map_err(|e| {
+            DemoError(format!(
+                "preview of {} under {}: {e}",
+                loaded.name, loaded.light.name
+            ))
+        })?),
+        FitObjective::Spectral => None,
+    };
+    let scorer = preview.as_ref().map(|s| s as &dyn CandidateScorer);
+    run_fit_scored(&req, &mut |_| {}, scorer).map_err(|e| {
         DemoError(format!(
             "fitting m = {m} ({}) under {}: {e}",
             solver.name(),

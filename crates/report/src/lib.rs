@@ -29,7 +29,7 @@
 //! assert!(stats.max > 0.0 && stats.count == 1);
 //! ```
 
-pub mod compare;
+pub use sharp_trace::compare;
 pub mod de_map;
 pub mod demo;
 pub mod fit_scene;

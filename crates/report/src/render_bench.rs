@@ -1,7 +1,7 @@
 //! The render benchmark: every carrier on the same paths in one process, timed, and compared
 //! with the spectral reference per pixel (CIEDE2000, emitter pixels excluded).
 
-use crate::compare::{delta_e_2000_map, reference_white};
+use crate::compare::render_de_map;
 use serde::Serialize;
 use sharp_model::{ErrorStats, error_stats_of_present};
 use sharp_trace::TraceError;
@@ -88,12 +88,11 @@ pub fn bench_render(
         .map(|i| i.expect("rendered at least once"))
         .collect();
     let reference = &images[spectral];
-    let white = reference_white(reference, light_xyz);
     let carriers = cases
         .iter()
         .enumerate()
         .map(|(i, c)| {
-            let de = delta_e_2000_map(reference, &images[i].pixels, white);
+            let de = render_de_map(reference, &images[i].pixels, light_xyz);
             CarrierResult {
                 carrier: c.choice.kind().to_string(),
                 m: match c.choice {

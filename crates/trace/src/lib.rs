@@ -42,6 +42,7 @@
 pub mod bvh;
 pub mod camera;
 pub mod carrier;
+pub mod compare;
 pub mod dispatch;
 pub mod image_out;
 pub mod integrator;

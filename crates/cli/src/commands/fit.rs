@@ -8,6 +8,7 @@
 use crate::commands::eval::{Spinner, error_table, load_lights, load_materials};
 use crate::commands::fit_config::merge_config;
 use anyhow::{Context, Result, bail};
+use sharp_basis::CandidateScorer;
 use sharp_basis::Solver;
 use sharp_basis::auto_m::{AUTO_M_MAX, AUTO_M_MIN, DEFAULT_TARGET_DE};
 use sharp_basis::evaluate::{DEFAULT_TWO_BOUNCE_PAIRS, LabReference};
@@ -15,8 +16,9 @@ use sharp_basis::fit::FitObjective;
 use sharp_colour::Observer;
 use sharp_pipeline::provenance::hash_specs;
 use sharp_pipeline::scene::scene_file_request;
-use sharp_pipeline::{FitRequest, FitRun, FitStage, MChoice, run_fit};
+use sharp_pipeline::{FitRequest, FitRun, FitStage, MChoice, PreviewScorer, run_fit_scored};
 use sharp_spectra::{Grid, SpectrumKind};
+use sharp_trace::scene_file::LoadedScene;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -120,7 +122,9 @@ fn parse_solver(s: &str) -> Result<Solver> {
 }
 
 /// The request the arguments describe, and the output path.
-fn request(args: &Args) -> Result<(FitRequest, PathBuf)> {
+/// The fit request, the output path, and the loaded scene of a `--scene` fit (its preview
+/// render scores the candidate transforms).
+fn request(args: &Args) -> Result<(FitRequest, PathBuf, Option<LoadedScene>)> {
     if args.scene.is_none() && args.lights.is_empty() {
         bail!(
             "no lights: give --lights D65,A,... (library names or files), `lights` in --config, \
@@ -175,11 +179,13 @@ fn request(args: &Args) -> Result<(FitRequest, PathBuf)> {
         sharp_pipeline::run::check_m(m, grid.len(), "m")
             .map_err(|e| anyhow::anyhow!("--m {m}: {e}"))?;
     }
+    let mut loaded_scene = None;
     let mut req = match &args.scene {
         Some(scene) => {
-            let (req, warnings) =
+            let (req, warnings, loaded) =
                 scene_file_request(scene, args.light.clone(), &grid, &observer_name, m)?;
             warnings.iter().for_each(crate::output::warn);
+            loaded_scene = Some(loaded);
             req
         }
         None => {
@@ -232,7 +238,7 @@ fn request(args: &Args) -> Result<(FitRequest, PathBuf)> {
         // the perceptual one)
         req.fit.objective = FitObjective::Spectral;
     }
-    Ok((req, out))
+    Ok((req, out, loaded_scene))
 }
 
 /// The spinner message of a pipeline stage.
@@ -257,9 +263,20 @@ fn stage_message(stage: &FitStage) -> String {
 /// Runs `sharp fit`.
 pub fn run(args: Args) -> Result<ExitCode> {
     let args = merge_config(args)?;
-    let (req, out) = request(&args)?;
+    let (req, out, loaded) = request(&args)?;
     let spin = Spinner::new("fitting");
-    let run = run_fit(&req, &mut |stage| spin.message(stage_message(&stage)))?;
+    let preview = match &loaded {
+        Some(l) if req.fit.objective == FitObjective::Perceptual => {
+            spin.message("rendering the preview the scene fit chooses by".to_string());
+            Some(PreviewScorer::new(l, &req.observer)?)
+        }
+        _ => None,
+    };
+    let run = run_fit_scored(
+        &req,
+        &mut |stage| spin.message(stage_message(&stage)),
+        preview.as_ref().map(|p| p as &dyn CandidateScorer),
+    )?;
     spin.finish();
     run.bundle
         .write_atomic(&out)

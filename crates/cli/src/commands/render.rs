@@ -3,14 +3,15 @@
 
 use crate::output::{warn, write_atomic};
 use anyhow::{Context, Result, bail};
+use sharp_basis::CandidateScorer;
 use sharp_basis::evaluate::LabReference;
 use sharp_basis::fit::FitObjective;
 use sharp_bundle::Bundle;
 use sharp_colour::{Observer, RgbSpace};
 use sharp_model::{SharpBasis, error_stats_of_present};
 use sharp_pipeline::scene::{coverage_warnings, scene_request};
-use sharp_pipeline::{MChoice, run_fit};
-use sharp_report::compare::{delta_e_2000_map, reference_white};
+use sharp_pipeline::{MChoice, PreviewScorer, run_fit_scored};
+use sharp_report::compare::render_de_map;
 use sharp_report::de_map::{de_map_png, nice_scale};
 use sharp_spectra::Grid;
 use sharp_trace::dispatch::{CarrierChoice, Rendered, render_carrier};
@@ -214,7 +215,12 @@ pub(crate) fn basis_for(p: &Prepared, m: usize) -> Result<SharpBasis> {
             req.drew_finlayson_baseline = false;
             req.eval.baselines.clear();
             req.eval.two_bounce_pairs = 0;
-            Ok(run_fit(&req, &mut |_| {})?.outcome.basis)
+            let preview = match req.fit.objective {
+                FitObjective::Perceptual => Some(PreviewScorer::new(&p.loaded, &req.observer)?),
+                FitObjective::Spectral => None,
+            };
+            let scorer = preview.as_ref().map(|s| s as &dyn CandidateScorer);
+            Ok(run_fit_scored(&req, &mut |_| {}, scorer)?.outcome.basis)
         }
     }
 }
@@ -341,8 +347,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
         let mut reference_xyz = r.image.clone();
         reference_xyz.pixels = rgb_to_xyz_pixels(&refimg, &p.space);
-        let white = reference_white(&reference_xyz, light_xyz(&p));
-        let de = delta_e_2000_map(&reference_xyz, &r.image.pixels, white);
+        let de = render_de_map(&reference_xyz, &r.image.pixels, light_xyz(&p));
         let stats = error_stats_of_present(&de)
             .context("no pixel of the render is comparable with the reference")?;
         let scale = nice_scale(stats.p99);

@@ -1,8 +1,8 @@
 //! Per-pixel colour differences between two renders (CIEDE2000) and their statistics.
 
-use sharp_colour::{Xyz, delta_e_2000, xyz_to_lab};
+use crate::render::XyzImage;
+use sharp_colour::{Cat, Xyz, cat_matrix, delta_e_2000, xyz_to_lab};
 use sharp_model::percentile_sorted;
-use sharp_trace::render::XyzImage;
 
 /// The Lab reference white for comparing renders of a scene: the light's chromaticity, at the
 /// luminance of the 99th percentile (the workspace's one percentile rule) of the reference's non-emitter pixels (so L* = 100 is a
@@ -40,4 +40,42 @@ pub fn delta_e_2000_map(reference: &XyzImage, test: &[[f32; 3]], white: Xyz) -> 
             d.is_finite().then_some(d)
         })
         .collect()
+}
+
+/// Per-pixel CIEDE2000 with Lab after Bradford adaptation from `light_white` to D65 (at the
+/// same luminance): the colour a viewer adapted to the display's white sees.
+pub fn d65_adapted_de_map(
+    reference: &XyzImage,
+    test: &[[f32; 3]],
+    light_white: Xyz,
+) -> Vec<Option<f64>> {
+    let d65 = Xyz::new(
+        0.95047 * light_white.y,
+        light_white.y,
+        1.08883 * light_white.y,
+    );
+    let cat = cat_matrix(Cat::Bradford, light_white, d65);
+    let adapt = |px: &[[f32; 3]]| -> Vec<[f32; 3]> {
+        px.iter()
+            .map(|p| {
+                let v = cat * nalgebra::Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+                [v[0] as f32, v[1] as f32, v[2] as f32]
+            })
+            .collect()
+    };
+    let mut r = reference.clone();
+    r.pixels = adapt(&reference.pixels);
+    delta_e_2000_map(&r, &adapt(test), d65)
+}
+
+/// The render comparison every tool reports (`sharp render --de-map`, `sharp bench render`,
+/// `sharp demo`): per-pixel CIEDE2000 of `test` against `reference`, the white of
+/// [`reference_white`] (the light's chromaticity at the reference's 99th-percentile surface
+/// luminance), Lab after Bradford adaptation to D65, emitter pixels excluded.
+pub fn render_de_map(
+    reference: &XyzImage,
+    test: &[[f32; 3]],
+    light_xyz: [f64; 3],
+) -> Vec<Option<f64>> {
+    d65_adapted_de_map(reference, test, reference_white(reference, light_xyz))
 }
