@@ -445,6 +445,10 @@ pub trait CandidateScorer: Sync {
     fn score(&self, basis: &SharpBasis) -> Option<f64>;
 }
 
+/// How much worse (relative p99) than the best candidate the path check lets the perceptual
+/// minimum be before choosing another candidate, when no caller's scorer is given.
+pub const PATH_CHECK_MARGIN: f64 = 0.25;
+
 /// Smallest m the perceptual chain starts at (below it the spectral fit is taken as is: with
 /// one or two vectors there is nothing for the chain to carry).
 pub const PERCEPTUAL_CHAIN_START: usize = 3;
@@ -776,13 +780,22 @@ impl NestedFitter {
             candidates.push((format!("the chosen T of m = {} embedded", k - 1), t, ev));
         }
         let scores: Vec<Option<f64>> = candidates.iter().map(|c| score(&c.1)).collect();
-        let chosen = scores
+        let best = scores
             .iter()
             .enumerate()
             .filter(|(i, _)| candidates[*i].2.cond <= self.opts.max_cond * 1.05)
             .filter_map(|(i, s)| s.map(|s| (i, s)))
-            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-            .map_or(1, |(i, _)| i);
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        // A caller's scorer measures what is judged (e.g. a render of the scene): its best
+        // wins. The path check is a proxy: it only guards against a perceptual T that
+        // multi-bounce paths make much worse (PATH_CHECK_MARGIN), else the perceptual minimum
+        // (what the one- and two-bounce evaluation measures) is kept.
+        let chosen = match (scorer, best, scores[1]) {
+            (Some(_), Some((i, _)), _) => i,
+            (None, Some((i, b)), Some(p)) if p > b * (1.0 + PATH_CHECK_MARGIN) => i,
+            (None, Some((i, _)), None) => i,
+            _ => 1,
+        };
         notes.push(format!(
             "{score_name}: {}; the {} T kept",
             candidates

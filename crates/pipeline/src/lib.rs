@@ -10,7 +10,8 @@
 //!
 //! [`provenance`] hashes inputs (files by their bytes, library and in-memory data by their
 //! sampled values); [`scene`] turns a loaded scene into a request and tells whether a
-//! bundle's fit covers a scene.
+//! bundle's fit covers a scene; [`preview`] scores a scene fit's candidate transforms by a
+//! small render of the scene ([`run_fit_scored`]).
 //!
 //! ```
 //! use sharp_pipeline::{FitRequest, MChoice, run_fit};

@@ -127,7 +127,7 @@ pub fn run_fit(
 }
 
 /// [`run_fit`] with the perceptual chain's candidates scored by `scorer` (e.g.
-/// [`crate::scene::PreviewScorer`], a small render of the scene) instead of the path check.
+/// [`crate::PreviewScorer`], a small render of the scene) instead of the path check.
 /// `--m auto` walks are not scored this way (they use the path check).
 pub fn run_fit_scored(
     req: &FitRequest,

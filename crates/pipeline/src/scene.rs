@@ -116,13 +116,15 @@ pub fn scene_material_weights(loaded: &LoadedScene, materials: &SpectrumSet) -> 
 
 /// A request fitting exactly the scene's light and reflectances, each reflectance weighted by
 /// the area it covers ([`scene_material_weights`]; set `fit.material_weights = None` for
-/// equal weights), with the perceptual objective (linearised CIEDE2000, kept only where the
-/// path check agrees; see `sharp_basis::path_check`), and the inputs named
+/// equal weights), with the perceptual objective (linearised CIEDE2000, nested in m; callers
+/// that have the scene score its candidate transforms with [`crate::PreviewScorer`], else
+/// the path check of `sharp_basis::path_check` chooses), and the inputs named
 /// `scene:<name> light` and `scene:<name> reflectances`.
 ///
-/// Measured on the textured Cornell box (256 x 256, 8 spp, dE00 against spectral, Lab
-/// adapted to D65), render p99 at m = 7 under A: 1.29 with equal weights and the spectral
-/// objective, 0.56 with area weights, 0.44 with area weights and the perceptual objective.
+/// Measured on the textured Cornell box (`sharp bench render
+/// config/scenes/cornell_box_textured.toml --light a --m 6,7,8,9 --spp 8 --size 256x256`, dE00
+/// against spectral on the same paths, Lab adapted to D65): render p99 1.20, 0.49, 0.30, 0.29
+/// at m = 6..9 under A.
 pub fn scene_request(loaded: &LoadedScene, m: MChoice) -> FitRequest {
     let (lights, materials) = scene_sets(loaded);
     let weights = scene_material_weights(loaded, &materials);

@@ -79,3 +79,26 @@ pub fn render_de_map(
 ) -> Vec<Option<f64>> {
     d65_adapted_de_map(reference, test, reference_white(reference, light_xyz))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Against colour-science 0.4.7: `chromatic_adaptation_VonKries(XYZ, w_A, w_D65,
+    /// transform="Bradford")`, `XYZ_to_Lab` with the D65 white, `delta_E(method="CIE 2000")`
+    /// gives 3.21610768895 for these two colours under a white of A's chromaticity.
+    #[test]
+    fn the_adapted_difference_matches_colour_science() {
+        let reference = XyzImage {
+            width: 1,
+            height: 1,
+            pixels: vec![[0.20, 0.15, 0.05]],
+            light_mask: vec![false],
+            nonfinite_samples: 0,
+        };
+        let white_a = Xyz::new(1.0985, 1.0, 0.35585);
+        let de = d65_adapted_de_map(&reference, &[[0.21, 0.15, 0.045]], white_a);
+        let d = de[0].unwrap();
+        assert!((d - 3.21610768895).abs() < 1e-4, "{d}");
+    }
+}

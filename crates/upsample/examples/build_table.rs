@@ -23,8 +23,8 @@ fn main() {
         }
     };
     let bytes = table.to_bytes();
-    let tmp = format!("{}.tmp", args[3]);
-    if let Err(e) = std::fs::write(&tmp, &bytes).and_then(|_| std::fs::rename(&tmp, &args[3])) {
+    // the project's one atomic writer: exclusive temporary, fsync, rename, no links followed
+    if let Err(e) = sharp_io::write_atomic(std::path::Path::new(&args[3]), &bytes) {
         eprintln!("error: {}: {e}", args[3]);
         std::process::exit(1);
     }
