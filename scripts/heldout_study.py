@@ -67,8 +67,11 @@ OBJECTIVES = ("spectral", "perceptual")
 IDENTICAL = 1e-9
 
 
+T0 = time.perf_counter()
+
+
 def log(msg: str) -> None:
-    print(f"heldout_study: {msg}", file=sys.stderr, flush=True)
+    print(f"heldout_study: [{time.perf_counter() - T0:.1f} s] {msg}", file=sys.stderr, flush=True)
 
 
 # --------------------------------------------------------------------------------------
@@ -192,6 +195,12 @@ def extract(sharp: str, scratch: Path, min_distance: float, fit_sample: int | No
     kept_grid: dict[str, np.ndarray] = {}
     info = []
     for s in sets:
+        in_source = len(s["names"])
+        sample = None
+        if fit_sample is not None and s["role"] == "fit" and fit_sample < in_source:
+            pick = np.sort(np.random.default_rng(seed).choice(in_source, size=fit_sample, replace=False))
+            s = {**s, "names": [s["names"][i] for i in pick], "values": s["values"][pick]}
+            sample = fit_sample
         raw = scratch / "raw" / s["file"]
         write_wide_csv(raw, s["wl"], s["names"], s["values"])
         names, g = on_grid(sharp, raw, scratch)
@@ -211,11 +220,6 @@ def extract(sharp: str, scratch: Path, min_distance: float, fit_sample: int | No
                 dropped["identical_in_set"].append(names[i])
             else:
                 keep.append(i)
-        sample = None
-        if fit_sample is not None and s["role"] == "fit" and fit_sample < len(keep):
-            rng = np.random.default_rng(seed)
-            keep = sorted(rng.choice(keep, size=fit_sample, replace=False).tolist())
-            sample = fit_sample
         kept_grid[s["key"]] = g[keep]
         out = scratch / s["file"]
         write_wide_csv(out, s["wl"], [s["names"][i] for i in keep], s["values"][keep])
@@ -228,7 +232,7 @@ def extract(sharp: str, scratch: Path, min_distance: float, fit_sample: int | No
                 "source": s["luxpy"],
                 "publication": s["publication"],
                 "native_grid_nm": [float(s["wl"][0]), float(s["wl"][-1]), float(step[0]) if len(step) == 1 else None],
-                "in_source": len(names),
+                "in_source": in_source,
                 "dropped_near_shipped": len(dropped["shipped"]),
                 "dropped_near_earlier_set": len(dropped["earlier_sets"]),
                 "dropped_identical_in_set": len(dropped["identical_in_set"]),
@@ -239,7 +243,7 @@ def extract(sharp: str, scratch: Path, min_distance: float, fit_sample: int | No
                 "nn_maxabs_to_earlier_sets_before": float(d_prev.min()) if len(earlier) else None,
             }
         )
-        log(f"{s['key']}: {len(names)} in luxpy, kept {len(keep)} (dropped {len(dropped['shipped'])} near shipped, "
+        log(f"{s['key']}: {in_source} in luxpy" + (f", a seeded sample of {sample}" if sample else "") + f", kept {len(keep)} (dropped {len(dropped['shipped'])} near shipped, "
             f"{len(dropped['earlier_sets'])} near earlier sets, {len(dropped['identical_in_set'])} identical)")
 
     # After the exclusion: every pair of final sets, and each against the shipped files.
@@ -308,9 +312,9 @@ def study(sharp: str, scratch: Path, sets: list[dict], lights: list[str], ms: li
                 (pl,) = rep["per_light"]
                 kept = None
                 for note in rep.get("notes", []):
-                    km = re.search(r"; the (.+?) T kept", note)
+                    km = re.search(r"(?:^|[:;] )the (.+?) T kept", note)
                     if note.startswith("path check") and km:
-                        kept = km.group(1).removeprefix("the ")
+                        kept = re.sub(r"^(the )?chosen T of ", "", km.group(1))
                 run = {
                     "light": light, "m": m, "objective": obj,
                     "fit_s": fit_seconds(err), "run_s": rep.get("seconds"), "process_wall_s": wall,
@@ -348,6 +352,8 @@ def verdicts(runs: list[dict], held_keys: list[str]) -> list[dict]:
                     fails.append(f"{h} {lab} {ph:.2f} >= {sh:.2f}")
                 if not ph <= si:
                     literal_fails.append(f"{h} {lab} {ph:.2f} > {si:.2f}")
+        if fails and p.get("path_check_kept") and p["path_check_kept"] != "perceptual":
+            fails.insert(0, f"the path check kept the {p['path_check_kept']} T")
         out.append({"light": light, "m": m, "pass": not fails, "failures": fails,
                     "literal_pass": not literal_fails, "literal_failures": literal_fails})
     return out
@@ -366,13 +372,13 @@ def ms(x: dict) -> str:
 
 def table(runs: list[dict], verd: list[dict], held_keys: list[str]) -> str:
     vmap = {(v["light"], v["m"]): v for v in verd}
-    head = ["light", "m", "objective", "T kept", "fit (s)", "in-sample 1b", "in-sample 2b"]
+    head = ["light", "m", "objective", "T kept", "cond(T)", "fit (s)", "in-sample 1b", "in-sample 2b"]
     for h in held_keys:
         head += [f"{SHORT.get(h, h)} 1b", f"{SHORT.get(h, h)} 2b"]
     head += ["check (perceptual vs spectral)", "held-out p99 <= spectral in-sample p99"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * 4 + "---:|" * (len(head) - 6) + "---|---|"]
     for r in runs:
-        cells = [r["light"], str(r["m"]), r["objective"], r["path_check_kept"] or "–", f"{r['fit_s']:.1f}" if r["fit_s"] is not None else "–",
+        cells = [r["light"], str(r["m"]), r["objective"], r["path_check_kept"] or "–", f"{r['cond_t']:.1f}", f"{r['fit_s']:.1f}" if r["fit_s"] is not None else "–",
                  ms(r["in_sample"]["one_bounce"]), ms(r["in_sample"]["two_bounce"])]
         for h in held_keys:
             cells += [ms(r["held_out"][h]["one_bounce"]), ms(r["held_out"][h]["two_bounce"])]
@@ -394,7 +400,7 @@ def sets_table(extraction: dict) -> str:
         after = e["nn_maxabs_after"]
         ship = min(v for k, v in after.items() if k.startswith("shipped:"))
         others = ", ".join(f"{SHORT.get(k, k)} {v:.3f}" for k, v in after.items() if not k.startswith("shipped:"))
-        kept = f"{e['kept']}" + (f" (random sample of {e['random_sample']})" if e["random_sample"] else "")
+        kept = f"{e['kept']}" + (f" (of a seeded sample of {e['random_sample']})" if e["random_sample"] else "")
         lines.append(f"| {e['key']} | {e['role']} | `{e['source'].split(' (')[0]}` | {g[0]:g}-{g[1]:g}, {g[2]:g} "
                      f"| {e['in_source']} | {e['dropped_near_shipped']} / {e['dropped_near_earlier_set']} / {e['dropped_identical_in_set']} "
                      f"| {kept} | {ship:.3f}; {others} |")
@@ -411,7 +417,7 @@ def section(result: dict) -> str:
     before = {e["key"]: e["nn_maxabs_to_shipped_before"] for e in ex["sets"]}
     text = [
         f"Measured {result['date']} by `{result['command']}` ({result['sharp_version']}, luxpy {ex['luxpy_version']}, "
-        f"{result['machine']}). Raw numbers: `docs/heldout.json`.",
+        f"{result['machine']}). Raw numbers: `{result['json']}`.",
         "",
         f"Sets (max-abs distance on the 61 samples of 400:700:5 after sharp's own resampling; a spectrum "
         f"closer than {ex['min_distance']:g} to a shipped one or to a kept one of an earlier set is dropped; before "
@@ -427,10 +433,40 @@ def section(result: dict) -> str:
         table(result["runs"], v, held_keys),
         "",
         f"Check (perceptual in-sample p99 <= spectral in-sample p99, and perceptual held-out p99 < spectral held-out "
-        f"p99 on both held-out sets, one and two bounces): {npass} of {len(v)} light x m cells pass. Literal reading "
-        f"(perceptual held-out p99 <= spectral in-sample p99): {nlit} of {len(v)}.",
+        f"p99 on both held-out sets, one and two bounces): {npass} of {len(v)} light x m cells pass"
+        + ("." if npass == len(v) else "; fails: " + "; ".join(
+            f"{x['light']} m = {x['m']} ({', '.join(x['failures'])})" for x in v if not x["pass"]) + ".")
+        + f" Literal reading (perceptual held-out p99 <= spectral in-sample p99): {nlit} of {len(v)}"
+        + ("." if nlit == len(v) else "; fails: " + "; ".join(
+            f"{x['light']} m = {x['m']} ({', '.join(x['literal_failures'])})" for x in v if not x["literal_pass"]) + "."),
     ]
+    if result.get("sensitivity"):
+        text += ["", sensitivity_table(result)]
     return "\n".join(text)
+
+
+def sensitivity_table(result: dict) -> str:
+    """The verdicts again for the study repeated with other overlap thresholds."""
+    variants = [(result["extraction"]["min_distance"], {e["key"]: e["kept"] for e in result["extraction"]["sets"]},
+                 result["verdicts"])]
+    variants += [(x["min_distance"], x["kept"], x["verdicts"]) for x in result["sensitivity"]]
+    out = ["How much the verdict depends on which spectra are dropped: the whole study repeated with a stricter "
+           "overlap threshold (" + "; ".join(
+               f"{d:g}: " + ", ".join(f"{SHORT.get(k, k)} {n}" for k, n in kept.items()) + " spectra kept"
+               for d, kept, _ in variants) + "):", ""]
+    out.append("| light | m | " + " | ".join(f"check, threshold {d:g}" for d, _, _ in variants) + " | "
+               + " | ".join(f"held-out <= spectral in-sample, {d:g}" for d, _, _ in variants) + " |")
+    out.append("|---|---|" + "---|" * (2 * len(variants)))
+    for i, base in enumerate(variants[0][2]):
+        cells = [base["light"], str(base["m"])]
+        for _, _, vs in variants:
+            x = vs[i]
+            cells.append("pass" if x["pass"] else "fail: " + "; ".join(x["failures"]))
+        for _, _, vs in variants:
+            x = vs[i]
+            cells.append("yes" if x["literal_pass"] else "no: " + "; ".join(x["literal_failures"]))
+        out.append("| " + " | ".join(cells) + " |")
+    return "\n".join(out)
 
 
 def write_doc(body: str) -> None:
@@ -446,17 +482,38 @@ def write_doc(body: str) -> None:
     DOC.write_text(text, encoding="utf-8")
 
 
+def source_revision(sharp: str) -> str:
+    """For a binary built in this checkout: the last commit that changed the Rust sources, and
+    whether they have uncommitted edits. Empty for a binary from elsewhere."""
+    if not Path(sharp).resolve().is_relative_to(ROOT / "target"):
+        return ""
+    src = ["crates", "Cargo.toml", "Cargo.lock"]
+    try:
+        def git(*x: str) -> str:
+            return subprocess.run(["git", *x], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+        rev = git("log", "-1", "--format=%h", "--", *src)
+        return rev + (" + uncommitted changes" if git("status", "--porcelain", "--", *src) else "")
+    except OSError:
+        return ""
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sharp", default=os.environ.get("SHARP_BIN") or str(ROOT / "target" / "release" / "sharp"))
     ap.add_argument("--out-dir", default=str(ROOT / "out" / "heldout"), help="scratch directory (not committed)")
     ap.add_argument("--lights", default="D65,A,F2")
     ap.add_argument("--m", default="6,8")
-    ap.add_argument("--min-distance", type=float, default=0.02)
-    ap.add_argument("--quick", action="store_true", help="D65, m = 6, a seeded sample of the fit set; no docs written")
+    ap.add_argument("--min-distance", type=float, default=0.02,
+                    help="drop spectra closer than this (max-abs reflectance on 400:700:5) to a shipped or earlier-set one")
+    ap.add_argument("--also-min-distance", default="0.05",
+                    help="comma-separated further thresholds: the whole study again with each, verdicts side by side "
+                         "(empty: none; never in --quick)")
+    ap.add_argument("--quick", action="store_true",
+                    help="D65, m = 6, a seeded sample of the fit set (drawn before the overlap check); no docs written")
     ap.add_argument("--quick-sample", type=int, default=300)
     ap.add_argument("--seed", type=int, default=1, help="seed of the quick sample")
     ap.add_argument("--json-out", help="also write the result JSON here")
+    ap.add_argument("--no-docs", action="store_true", help="do not rewrite docs/heldout.json and docs/HELDOUT.md")
     a = ap.parse_args()
 
     sharp = a.sharp
@@ -474,24 +531,32 @@ def main() -> int:
     runs = study(sharp, scratch, ex["sets"], lights, m_values)
     held_keys = [s["key"] for s in ex["sets"] if s["role"] == "held-out"]
     verd = verdicts(runs, held_keys)
+    sensitivity = []
+    for d in ([] if a.quick else [float(x) for x in a.also_min_distance.split(",") if x.strip()]):
+        log(f"sensitivity: the study again with --min-distance {d:g}")
+        sub = scratch / f"min_distance_{d:g}"
+        sub.mkdir(exist_ok=True)
+        ex_d = extract(sharp, sub, d, None, a.seed)
+        runs_d = study(sharp, sub, ex_d["sets"], lights, m_values)
+        sensitivity.append({"min_distance": d, "kept": {e["key"]: e["kept"] for e in ex_d["sets"]},
+                            "extraction": ex_d, "runs": runs_d, "verdicts": verdicts(runs_d, held_keys)})
     version = subprocess.run([sharp, "--version"], capture_output=True, text=True).stdout.strip()
     cmd = "python scripts/heldout_study.py" + (" --quick" if a.quick else "")
-    try:
-        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
-    except OSError:
-        rev = ""
+    rev = source_revision(sharp)
     result = {
         "date": time.strftime("%Y-%m-%d", time.gmtime()),
         "command": cmd,
         "sharp": os.path.relpath(sharp, ROOT) if Path(sharp).resolve().is_relative_to(ROOT) else sharp,
-        "sharp_version": version + (f", tree {rev}" if rev else ""),
+        "sharp_version": version + (f", Rust sources at {rev}" if rev else ""),
         "machine": f"{os.cpu_count()} cores, {platform.machine()}",
         "quick": a.quick,
+        "json": os.path.relpath(scratch / "heldout.json", ROOT) if (a.quick or a.no_docs) else os.path.relpath(DOC_JSON, ROOT),
         "lights": lights,
         "m": m_values,
         "extraction": ex,
         "runs": runs,
         "verdicts": verd,
+        "sensitivity": sensitivity,
         "total_s": None,
     }
     result["total_s"] = round(time.perf_counter() - t0, 1)
@@ -499,7 +564,7 @@ def main() -> int:
     (scratch / "heldout.json").write_text(json.dumps(result, indent=1) + "\n")
     if a.json_out:
         Path(a.json_out).write_text(json.dumps(result, indent=1) + "\n")
-    if not a.quick:
+    if not (a.quick or a.no_docs):
         DOC_JSON.write_text(json.dumps(result, indent=1) + "\n")
         write_doc(body)
         log(f"wrote {DOC_JSON.relative_to(ROOT)} and {DOC.relative_to(ROOT)}")
