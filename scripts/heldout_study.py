@@ -30,9 +30,11 @@ What it does, in order:
    --record-timing` (in-sample one- and two-bounce dE00), then for each held-out set
    `sharp eval B.sharp --lights L --materials held.csv --json` (held-out one bounce, and two
    bounces over 20,000 seeded pairs of held-out materials).
-3. Writes docs/heldout.json (every number) and the table between `<!-- heldout -->` and
-   `<!-- /heldout -->` in docs/HELDOUT.md, and prints the table. `--quick` writes only into the
-   scratch directory.
+3. Repeats 1-2 with each threshold of `--also-min-distance` (default 0.05), because which
+   spectra are dropped moves the verdict.
+4. Writes docs/heldout.json (every number) and the tables between `<!-- heldout -->` and
+   `<!-- /heldout -->` in docs/HELDOUT.md, and prints them. `--quick` (and `--no-docs`) write
+   only into the scratch directory; scripts/verify_heldout.py runs `--quick`.
 
 The check of issue 12 as this script judges it, per light and m: the perceptual fit's in-sample
 p99 <= the spectral fit's (one and two bounces), and its held-out p99 < the spectral fit's on
@@ -132,7 +134,8 @@ def luxpy_sets() -> list[dict]:
             "publication": "IES TM-30-15, 'IES Method for Evaluating Light Source Color Rendition' (2015); A. David, "
             "P. T. Fini, K. W. Houser, Y. Ohno, M. P. Royer, K. A. G. Smet, M. Wei, L. Whitehead, 'Development of "
             "the IES method for evaluating the color rendition of light sources', Optics Express 23(12) 15888-15906 "
-            "(2015): the 4880-sample library the 99 CES were chosen from, less luxpy's duplicates (2696 left)",
+            "(2015): the 4880-sample reflectance library of TM-30-15 as luxpy carries it, less luxpy's duplicates "
+            "(2696 left)",
             "wl": tm[0],
             "names": [f"TM30-4880-{i + 1:04d}" for i in idx],
             "values": tm[1:],
@@ -336,6 +339,28 @@ def study(sharp: str, scratch: Path, sets: list[dict], lights: list[str], ms: li
     return runs
 
 
+def tally(runs: list[dict]) -> dict:
+    """Perceptual against spectral p99, counted over every light x m x bounce (x held-out set)."""
+    by = {(r["light"], r["m"], r["objective"]): r for r in runs}
+    t = {"held_out_lower": 0, "held_out_total": 0, "in_sample_not_higher": 0, "in_sample_total": 0}
+    for (light, m, obj), p in by.items():
+        if obj != "perceptual":
+            continue
+        s = by[(light, m, "spectral")]
+        for b in ("one_bounce", "two_bounce"):
+            t["in_sample_total"] += 1
+            t["in_sample_not_higher"] += p["in_sample"][b]["p99"] <= s["in_sample"][b]["p99"]
+            for h in p["held_out"]:
+                t["held_out_total"] += 1
+                t["held_out_lower"] += p["held_out"][h][b]["p99"] < s["held_out"][h][b]["p99"]
+    return t
+
+
+def tally_text(t: dict) -> str:
+    return (f"perceptual p99 below spectral in {t['held_out_lower']} of {t['held_out_total']} held-out comparisons, "
+            f"not above it in {t['in_sample_not_higher']} of {t['in_sample_total']} in-sample ones")
+
+
 def verdicts(runs: list[dict], held_keys: list[str]) -> list[dict]:
     out = []
     by = {(r["light"], r["m"], r["objective"]): r for r in runs}
@@ -436,6 +461,7 @@ def section(result: dict) -> str:
         f"p99 on both held-out sets, one and two bounces): {npass} of {len(v)} light x m cells pass"
         + ("." if npass == len(v) else "; fails: " + "; ".join(
             f"{x['light']} m = {x['m']} ({', '.join(x['failures'])})" for x in v if not x["pass"]) + ".")
+        + f" Counted per light x m x bounce (x held-out set): {tally_text(tally(result['runs']))}."
         + f" Literal reading (perceptual held-out p99 <= spectral in-sample p99): {nlit} of {len(v)}"
         + ("." if nlit == len(v) else "; fails: " + "; ".join(
             f"{x['light']} m = {x['m']} ({', '.join(x['literal_failures'])})" for x in v if not x["literal_pass"]) + "."),
@@ -454,6 +480,8 @@ def sensitivity_table(result: dict) -> str:
            "overlap threshold (" + "; ".join(
                f"{d:g}: " + ", ".join(f"{SHORT.get(k, k)} {n}" for k, n in kept.items()) + " spectra kept"
                for d, kept, _ in variants) + "):", ""]
+    runs_of = [result["runs"]] + [x["runs"] for x in result["sensitivity"]]
+    out[0] += " " + "; ".join(f"at {d:g}, {tally_text(tally(r))}" for (d, _, _), r in zip(variants, runs_of)) + "."
     out.append("| light | m | " + " | ".join(f"check, threshold {d:g}" for d, _, _ in variants) + " | "
                + " | ".join(f"held-out <= spectral in-sample, {d:g}" for d, _, _ in variants) + " |")
     out.append("|---|---|" + "---|" * (2 * len(variants)))
