@@ -361,6 +361,16 @@ def tally_text(t: dict) -> str:
             f"not above it in {t['in_sample_not_higher']} of {t['in_sample_total']} in-sample ones")
 
 
+def cmp_text(a: float, op: str, b: float) -> str:
+    """`a op b` with enough decimals (2 to 4) that the two numbers differ where they do."""
+    if a == b:
+        return f"{a:.2f} = {b:.2f}"
+    for d in (2, 3, 4):
+        if f"{a:.{d}f}" != f"{b:.{d}f}":
+            break
+    return f"{a:.{d}f} {op} {b:.{d}f}"
+
+
 def verdicts(runs: list[dict], held_keys: list[str]) -> list[dict]:
     out = []
     by = {(r["light"], r["m"], r["objective"]): r for r in runs}
@@ -370,13 +380,13 @@ def verdicts(runs: list[dict], held_keys: list[str]) -> list[dict]:
         for b, lab in (("one_bounce", "1b"), ("two_bounce", "2b")):
             si, pi = s["in_sample"][b]["p99"], p["in_sample"][b]["p99"]
             if not pi <= si:
-                fails.append(f"in-sample {lab} {pi:.2f} > {si:.2f}")
+                fails.append(f"in-sample {lab} {cmp_text(pi, '>', si)}")
             for h in held_keys:
                 sh, ph = s["held_out"][h][b]["p99"], p["held_out"][h][b]["p99"]
                 if not ph < sh:
-                    fails.append(f"{h} {lab} {ph:.2f} >= {sh:.2f}")
+                    fails.append(f"{h} {lab} {cmp_text(ph, '>=', sh)}")
                 if not ph <= si:
-                    literal_fails.append(f"{h} {lab} {ph:.2f} > {si:.2f}")
+                    literal_fails.append(f"{h} {lab} {cmp_text(ph, '>', si)}")
         if fails and p.get("path_check_kept") and p["path_check_kept"] != "perceptual":
             fails.insert(0, f"the path check kept the {p['path_check_kept']} T")
         out.append({"light": light, "m": m, "pass": not fails, "failures": fails,
