@@ -24,8 +24,8 @@ pub struct Args {
     /// The bundle to evaluate.
     pub bundle: PathBuf,
     /// Lights: library illuminant names or spectrum files [default: the bundle's own lights,
-    /// when they are library illuminants].
-    #[arg(long, value_delimiter = ',', num_args = 1.., required = true)]
+    /// by the names its report gives (library illuminants)].
+    #[arg(long, value_delimiter = ',', num_args = 1..)]
     pub lights: Vec<String>,
     /// Materials: library reflectance sets or spectrum files.
     #[arg(long, value_delimiter = ',', num_args = 1.., required = true)]
@@ -78,7 +78,19 @@ pub fn run(args: Args) -> Result<ExitCode> {
             .parse::<LabReference>()
             .unwrap_or_default(),
     };
-    let lights = load_lights(&args.lights, &grid)?;
+    let light_specs = if args.lights.is_empty() {
+        bundle.report().lights.clone()
+    } else {
+        args.lights.clone()
+    };
+    let lights = load_lights(&light_specs, &grid).with_context(|| {
+        if args.lights.is_empty() {
+            "the bundle's own lights (from its report) are not library illuminants: give --lights"
+                .to_string()
+        } else {
+            "--lights".to_string()
+        }
+    })?;
     let materials = load_materials(&args.materials, &grid)?;
 
     let lights_not_in_fit: Vec<String> = lights
