@@ -20,6 +20,7 @@ use crate::sharpen::perceptual::perceptual_objective;
 use crate::sharpen::reduced::reduced_objective;
 use crate::sharpen::refine::{LmOptions, refine};
 use crate::sharpen::starts::{box_directions, equal_bands, random_directions, scale_columns};
+use crate::sharpen::tail::{TAIL_ITERATIONS, residual_p99, tail_refine};
 use crate::signals::{
     LightWeighting, SecondBouncePairs, light_scales, pair_factors, pca_signals,
     pca_signals_from_factors, sample_pairs, sample_pairs_weighted,
@@ -449,6 +450,9 @@ pub trait CandidateScorer: Sync {
 /// minimum be before choosing another candidate, when no caller's scorer is given.
 pub const PATH_CHECK_MARGIN: f64 = 0.25;
 
+/// Jacobians each reweighting round of the tail-aware perceptual T may use.
+pub const TAIL_JACOBIANS: usize = 40;
+
 /// Smallest m the perceptual chain starts at (below it the spectral fit is taken as is: with
 /// one or two vectors there is nothing for the chain to carry).
 pub const PERCEPTUAL_CHAIN_START: usize = 3;
@@ -773,6 +777,31 @@ impl NestedFitter {
             ("spectral".into(), spectral.clone(), *ev_spectral),
             ("perceptual".into(), t_p.clone(), ev_p),
         ];
+        // The tail-aware form: reweighted towards the worst signals, from P_k.
+        let tail_lm = LmOptions {
+            max_jacobians: Some(TAIL_JACOBIANS),
+            ..lm
+        };
+        let mut preferred = 1;
+        if let Some((t_t, jac)) = tail_refine(&objective, &t_p, &tail_lm)
+            && let Some((ev_t, _)) = objective.evaluate(&t_t, false)
+        {
+            let (p_ls, p_tail) = (
+                residual_p99(&objective, &t_p),
+                residual_p99(&objective, &t_t),
+            );
+            notes.push(format!(
+                "tail-aware perceptual T ({TAIL_ITERATIONS} reweighting rounds, {jac} Jacobians): p99 of the fit's linearised dE00 {} (least squares {})",
+                p_tail.map_or("-".into(), |v| format!("{v:.3}")),
+                p_ls.map_or("-".into(), |v| format!("{v:.3}"))
+            ));
+            if let (Some(a), Some(b)) = (p_ls, p_tail)
+                && b < a
+            {
+                preferred = candidates.len();
+            }
+            candidates.push(("tail-aware perceptual".into(), t_t, ev_t));
+        }
         if let Some(c) = &prev
             && let Some(t) = embed_start(&objective, &c.chosen, self.opts.max_cond)
             && let Some((ev, _)) = objective.evaluate(&t, false)
@@ -788,13 +817,14 @@ impl NestedFitter {
             .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
         // A caller's scorer measures what is judged (e.g. a render of the scene): its best
         // wins. The path check is a proxy: it only guards against a perceptual T that
-        // multi-bounce paths make much worse (PATH_CHECK_MARGIN), else the perceptual minimum
-        // (what the one- and two-bounce evaluation measures) is kept.
-        let chosen = match (scorer, best, scores[1]) {
+        // multi-bounce paths make much worse (PATH_CHECK_MARGIN), else the perceptual T with
+        // the lower p99 of the fit's own linearised dE00 (least squares or tail-aware: what
+        // the one- and two-bounce evaluation measures) is kept.
+        let chosen = match (scorer, best, scores[preferred]) {
             (Some(_), Some((i, _)), _) => i,
             (None, Some((i, b)), Some(p)) if p > b * (1.0 + PATH_CHECK_MARGIN) => i,
             (None, Some((i, _)), None) => i,
-            _ => 1,
+            _ => preferred,
         };
         notes.push(format!(
             "{score_name}: {}; the {} T kept",

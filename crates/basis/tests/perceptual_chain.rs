@@ -74,8 +74,9 @@ fn a_scorer_chooses_the_transform() {
     let m = 5;
     let scorer = Constant(AtomicUsize::new(0));
     let scored = fit_basis_scored(&lights, &materials, m, &perceptual(), Some(&scorer)).unwrap();
-    // chain steps at m = 3, 4, 5: two candidates at 3, three at 4 and 5
-    assert_eq!(scorer.0.load(Ordering::Relaxed), 2 + 3 + 3);
+    // chain steps at m = 3, 4, 5: spectral, perceptual and tail-aware at 3, and the previous
+    // choice embedded at 4 and 5
+    assert_eq!(scorer.0.load(Ordering::Relaxed), 3 + 4 + 4);
     assert!(scored.notes.iter().any(|n| n.starts_with("constant:")));
     let spectral = fit_basis(
         &lights,

@@ -30,6 +30,7 @@ pub mod perceptual;
 pub mod reduced;
 pub mod refine;
 pub mod starts;
+pub mod tail;
 
 use nalgebra::DMatrix;
 
