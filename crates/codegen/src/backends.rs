@@ -14,9 +14,11 @@ pub(crate) fn wgsl_module(
 ) -> Result<(naga::Module, naga::valid::ModuleInfo), CodegenError> {
     let fail = |message: String| CodegenError::Translation { language, message };
     let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| fail(e.emit_to_string(wgsl)))?;
+    // Only `unpack2x16float` (in `sharp_fetch_h8`) needs a capability: f16 values held in
+    // f32s, which HLSL shader model 5 (`f16tof32`) and every Metal version have.
     let info = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::empty(),
+        naga::valid::Capabilities::SHADER_FLOAT16_IN_FLOAT32,
     )
     .validate(&module)
     .map_err(|e| fail(format!("{e:?}")))?;

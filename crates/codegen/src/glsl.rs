@@ -64,7 +64,9 @@ pub(crate) fn generate(
             GlslVersion::Es300 => {
                 s.push_str("#version 300 es\nprecision highp float;\nprecision highp int;\n");
                 if o.texture_fetch {
-                    s.push_str("precision highp sampler2DArray;\n");
+                    s.push_str(
+                        "precision highp sampler2DArray;\nprecision highp usampler2DArray;\n",
+                    );
                 }
             }
         }
@@ -227,6 +229,32 @@ pub(crate) fn generate(
             s,
             "    return SharpCoefficients({});",
             fields(&|j| format!("textureLod(t, vec3(uv, {j}.0), lod)"))
+        );
+        let _ = writeln!(s, "}}");
+        let _ = writeln!(
+            s,
+            "// Coefficients of one texel of a half-float packed texture array ({}): eight halves \
+             per rgba32ui texel, coefficient 2c in the low and 2c+1 in the high 16 bits of channel \
+             c; layer l holds fields c<2l>, c<2l+1>. Integer textures cannot be filtered.",
+            crate::H8_LAYOUT_NAME
+        );
+        let _ = writeln!(
+            s,
+            "SharpCoefficients sharp_fetch_h8(highp usampler2DArray t, ivec2 texel, int level) {{"
+        );
+        for l in 0..crate::wgsl::h8_layers(k) {
+            let _ = writeln!(
+                s,
+                "    uvec4 h{l} = texelFetch(t, ivec3(texel, {l}), level);"
+            );
+        }
+        let _ = writeln!(
+            s,
+            "    return SharpCoefficients({});",
+            fields(&|j| {
+                let (l, a, b) = crate::wgsl::h8_channels(j);
+                format!("vec4(unpackHalf2x16(h{l}.{a}), unpackHalf2x16(h{l}.{b}))")
+            })
         );
         let _ = writeln!(s, "}}");
     }

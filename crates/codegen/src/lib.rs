@@ -53,6 +53,13 @@ pub use literal::f32_literal;
 pub use packing::{pack, vec4_count};
 pub use wgsl::generate_wgsl;
 
+/// Name of the half-float packed texture layout `sharp_fetch_h8` reads: eight IEEE half floats
+/// per `rgba32uint` texel, coefficient `8l + 2c` in the low and `8l + 2c + 1` in the high 16
+/// bits of channel c of layer l (what WGSL `unpack2x16float` / GLSL `unpackHalf2x16` return
+/// as `.x` / `.y`). The same name is used by `sharp bench gpu --packing` and
+/// `sharp convert --texture-layout`.
+pub const H8_LAYOUT_NAME: &str = "rgba32ui-h8";
+
 /// Target shading language.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Language {
@@ -108,7 +115,8 @@ pub struct Options {
     /// Where the display matrix comes from.
     pub matrix: MatrixSource,
     /// Emit `sharp_fetch` / `sharp_sample`, reading `SharpCoefficients` from a coefficient
-    /// texture array whose layer j holds field `c<j>` (what `sharp convert` writes).
+    /// texture array whose layer j holds field `c<j>` (what `sharp convert` writes), and
+    /// `sharp_fetch_h8`, reading the half-float packing [`H8_LAYOUT_NAME`] (unfiltered).
     pub texture_fetch: bool,
 }
 

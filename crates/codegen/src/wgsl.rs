@@ -63,6 +63,12 @@ pub(crate) fn mode_notes(o: &Options) -> Vec<String> {
              RGBA = lanes 0..3."
                 .to_string(),
         );
+        notes.push(format!(
+            "sharp_fetch_h8 reads the {} packing (`sharp convert --texture-layout {}`): eight \
+             half floats per rgba32uint texel, no filtering.",
+            crate::H8_LAYOUT_NAME,
+            crate::H8_LAYOUT_NAME
+        ));
     }
     notes
 }
@@ -207,6 +213,29 @@ fn body(s: &mut String, input: &CodegenInput, o: &Options) -> Result<(), Codegen
             fields(&|j| format!("textureSampleLevel(t, smp, uv, {j}, lod)"))
         );
         let _ = writeln!(s, "}}");
+        let _ = writeln!(
+            s,
+            "// Coefficients of one texel of a half-float packed texture array ({}): eight halves \
+             per rgba32uint texel, coefficient 2c in the low and 2c+1 in the high 16 bits of channel \
+             c; layer l holds fields c<2l>, c<2l+1>. Integer textures cannot be filtered.",
+            crate::H8_LAYOUT_NAME
+        );
+        let _ = writeln!(
+            s,
+            "fn sharp_fetch_h8(t: texture_2d_array<u32>, texel: vec2<i32>, level: i32) -> SharpCoefficients {{"
+        );
+        for l in 0..h8_layers(k) {
+            let _ = writeln!(s, "    let h{l} = textureLoad(t, texel, {l}, level);");
+        }
+        let _ = writeln!(
+            s,
+            "    return SharpCoefficients({});",
+            fields(&|j| {
+                let (l, a, b) = h8_channels(j);
+                format!("vec4<f32>(unpack2x16float(h{l}.{a}), unpack2x16float(h{l}.{b}))")
+            })
+        );
+        let _ = writeln!(s, "}}");
     }
 
     if o.with_tables {
@@ -214,6 +243,21 @@ fn body(s: &mut String, input: &CodegenInput, o: &Options) -> Result<(), Codegen
         table(s, "MATERIAL", "materials", &input.materials, k)?;
     }
     Ok(())
+}
+
+/// Layers of the half-float packing holding `k` `vec4` fields (two fields per texel).
+pub(crate) fn h8_layers(k: usize) -> usize {
+    k.div_ceil(2)
+}
+
+/// Where field `c<j>` sits in the half-float packing: its layer and the two `u32` channels
+/// (`x`/`y` or `z`/`w`) whose low and high halves are its lanes 0, 1 and 2, 3.
+pub(crate) fn h8_channels(j: usize) -> (usize, &'static str, &'static str) {
+    if j % 2 == 0 {
+        (j / 2, "x", "y")
+    } else {
+        (j / 2, "z", "w")
+    }
 }
 
 /// The terms of `sharp_to_rgb` in uniform mode, one per vec4 block: three dot products with the

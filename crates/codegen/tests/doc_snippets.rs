@@ -95,6 +95,12 @@ fn wgsl_snippets_validate_in_naga() {
         &(generated(Language::Wgsl, false, true) + &s),
         "WGSL snippet",
     );
+    let h8 = snippet("wgsl-h8");
+    assert!(h8.contains("sharp_fetch_h8("));
+    validate_wgsl(
+        &(generated(Language::Wgsl, false, true) + &h8),
+        "WGSL half-float snippet",
+    );
     let u = snippet("wgsl-uniform");
     let text = generated(Language::Wgsl, true, false);
     assert!(text.contains("@group(0) @binding(0) var<uniform> sharp_uniforms"));
@@ -112,14 +118,17 @@ fn glsl_snippet_compiles_in_glslang_through_include() {
         generated(Language::Glsl(GlslVersion::Core450), false, true),
     )
     .unwrap();
-    std::fs::write(dir.path().join("main.frag"), snippet("glsl")).unwrap();
-    run_tool(
-        dir.path(),
-        "glslangValidator",
-        &["-V", "main.frag", "-o", "main.spv"],
-    );
-    if tool("spirv-val", "spirv-tools") {
-        run_tool(dir.path(), "spirv-val", &["main.spv"]);
+    let spirv_val = tool("spirv-val", "spirv-tools");
+    for name in ["glsl", "glsl-h8"] {
+        std::fs::write(dir.path().join("main.frag"), snippet(name)).unwrap();
+        run_tool(
+            dir.path(),
+            "glslangValidator",
+            &["-V", "main.frag", "-o", "main.spv"],
+        );
+        if spirv_val {
+            run_tool(dir.path(), "spirv-val", &["main.spv"]);
+        }
     }
 }
 

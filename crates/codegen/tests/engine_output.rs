@@ -145,13 +145,13 @@ fn glslang_compiles_include_directive_for_450_and_es_300() {
         std::fs::write(dir.path().join("sharp.glsl"), &text).unwrap();
         let body = common::glsl_fragment(2).replace(
             "SharpCoefficients e = ",
-            "SharpCoefficients t = sharp_add(sharp_fetch(coeffs, ivec2(0), 0), sharp_sample(coeffs, vec2(0.5), 0.0));\n    SharpCoefficients e = sharp_mul(t, SHARP_MATERIALS[SHARP_MATERIAL_COUNT - 1u]);\n    e = ",
+            "SharpCoefficients t = sharp_add(sharp_add(sharp_fetch(coeffs, ivec2(0), 0), sharp_sample(coeffs, vec2(0.5), 0.0)), sharp_fetch_h8(hcoeffs, ivec2(0), 0));\n    SharpCoefficients e = sharp_mul(t, SHARP_MATERIALS[SHARP_MATERIAL_COUNT - 1u]);\n    e = ",
         );
         let (main, args): (String, &[&str]) = match version {
             // A real `#include` (twice: the guard keeps one copy), compiled to Vulkan SPIR-V.
             GlslVersion::Core450 => (
                 format!(
-                    "#version 450\n#extension GL_GOOGLE_include_directive : require\n#include \"sharp.glsl\"\n#include \"sharp.glsl\"\nlayout(binding = 0) uniform highp sampler2DArray coeffs;\n{body}"
+                    "#version 450\n#extension GL_GOOGLE_include_directive : require\n#include \"sharp.glsl\"\n#include \"sharp.glsl\"\nlayout(binding = 0) uniform highp sampler2DArray coeffs;\nlayout(binding = 1) uniform highp usampler2DArray hcoeffs;\n{body}"
                 ),
                 &["-V"],
             ),
@@ -159,7 +159,7 @@ fn glslang_compiles_include_directive_for_450_and_es_300() {
             // profile cannot: paste the file twice, as an engine's own include step would.
             GlslVersion::Es300 => (
                 format!(
-                    "#version 300 es\nprecision highp float;\nprecision highp int;\nprecision highp sampler2DArray;\n{text}{text}uniform highp sampler2DArray coeffs;\n{body}"
+                    "#version 300 es\nprecision highp float;\nprecision highp int;\nprecision highp sampler2DArray;\nprecision highp usampler2DArray;\n{text}{text}uniform highp sampler2DArray coeffs;\nuniform highp usampler2DArray hcoeffs;\n{body}"
                 ),
                 &[],
             ),
@@ -292,6 +292,21 @@ fn hlsl_compiles_in_glslang_validates_in_spirv_val_and_runs_on_gpu() {
             "float(SHARP_M)",
             spirv_val,
         );
+        // With the fetch helpers (sharp_fetch, sharp_sample, sharp_fetch_h8 on a uint texture).
+        let fetch = generate_with(
+            &a,
+            &Options {
+                texture_fetch: true,
+                ..include
+            },
+        )
+        .unwrap();
+        // naga appends `_` to names ending in a digit (as it does to `c0_`).
+        assert!(
+            fetch.contains("sharp_fetch_h8_(Texture2DArray<uint4>") && fetch.contains("f16tof32("),
+            "HLSL m={m}: no h8 helper"
+        );
+        compile_hlsl(&fetch, "float(SHARP_M)", spirv_val);
         let uniform = Options {
             matrix: MatrixSource::Uniform {
                 group: 0,
@@ -373,6 +388,7 @@ fn msl_is_a_translation_of_a_validated_module_whose_spirv_validates() {
             "sharp_scale(",
             "sharp_to_rgb(",
             "sharp_fetch(",
+            "sharp_fetch_h8_(",
             "SHARP_MATERIALS",
         ] {
             assert!(msl.contains(f), "MSL m={m} lacks {f}");
