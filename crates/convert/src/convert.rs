@@ -43,10 +43,12 @@ pub struct ConvertRequest {
     pub spectral_stack: Vec<PathBuf>,
     /// RGB textures (PNG, OpenEXR), upsampled per pixel like `rgb`.
     pub rgb_textures: Vec<PathBuf>,
-    /// Directory of the coefficient EXRs (`<stem>.sharp.exr`, or `<stem>.sharp.rgba.exr`).
+    /// Directory of the coefficient EXRs (`<stem>.sharp.exr`, `<stem>.sharp.rgba.exr` or
+    /// `<stem>.sharp.h8.exr`).
     pub texture_dir: PathBuf,
-    /// Layout of the coefficient EXRs: one channel per coefficient, or RGBA layers as the
-    /// generated shaders' `sharp_fetch` reads them.
+    /// Layout of the coefficient EXRs: one channel per coefficient, RGBA layers as the
+    /// generated shaders' `sharp_fetch` reads them, or half floats in UINT RGBA layers as
+    /// `sharp_fetch_h8` reads them.
     pub texture_layout: texture::TextureLayout,
 }
 
@@ -309,7 +311,8 @@ pub fn convert(bundle: &Bundle, request: &ConvertRequest) -> Result<ConvertOutpu
 
 type Textures = (Vec<TextureRecord>, Vec<(PathBuf, Vec<u8>)>);
 
-/// Output path of a texture: `<texture_dir>/<stem>.sharp.exr` (or `.sharp.rgba.exr`).
+/// Output path of a texture: `<texture_dir>/<stem>.sharp.exr` (or `.sharp.rgba.exr`,
+/// `.sharp.h8.exr`).
 fn texture_output(request: &ConvertRequest, stem: &str) -> PathBuf {
     request
         .texture_dir

@@ -582,28 +582,42 @@ pub enum TextureLayout {
     /// `texture_2d_array` / `sampler2DArray` that `sharp_fetch` reads into field `c<j>` of
     /// `SharpCoefficients` (`<stem>.sharp.rgba.exr`).
     Rgba,
+    /// The half-float packing `rgba32ui-h8` that `sharp_fetch_h8` reads (`sharp codegen
+    /// --texture-fetch`): ceil(m/8) layers `h0` ... `h{L-1}` of four 32-bit UINT channels
+    /// `h<l>.R`, `h<l>.G`, `h<l>.B`, `h<l>.A`; channel c of layer l holds coefficient 8l + 2c
+    /// as an IEEE half float (rounded to nearest even) in its low 16 bits and 8l + 2c + 1 in
+    /// its high 16 bits (zero past m). Upload layer l as array layer l of an `rgba32uint`
+    /// `texture_2d_array<u32>` / `usampler2DArray` (`<stem>.sharp.h8.exr`).
+    Rgba32uiH8,
 }
 
 impl TextureLayout {
-    /// `channels` or `rgba`.
+    /// `channels`, `rgba` or `rgba32ui-h8`.
     pub fn name(self) -> &'static str {
         match self {
             TextureLayout::Channels => "channels",
             TextureLayout::Rgba => "rgba",
+            TextureLayout::Rgba32uiH8 => H8_LAYOUT_NAME,
         }
     }
 
-    /// The file-name suffix of this layout: `.sharp.exr` or `.sharp.rgba.exr`.
+    /// The file-name suffix of this layout: `.sharp.exr`, `.sharp.rgba.exr` or
+    /// `.sharp.h8.exr`.
     pub fn suffix(self) -> &'static str {
         match self {
             TextureLayout::Channels => ".sharp.exr",
             TextureLayout::Rgba => ".sharp.rgba.exr",
+            TextureLayout::Rgba32uiH8 => ".sharp.h8.exr",
         }
     }
 }
 
 /// RGBA lane names of a packed layer, in lane order (lane l holds coefficient 4j + l).
 pub const RGBA_LANES: [&str; 4] = ["R", "G", "B", "A"];
+
+/// Name of the half-float packing (the same as `sharp_codegen::H8_LAYOUT_NAME`, which a test
+/// keeps equal; this crate does not depend on the code generator).
+pub const H8_LAYOUT_NAME: &str = "rgba32ui-h8";
 
 /// Encodes a coefficient image in `layout` (see [`TextureLayout`]).
 pub fn encode_coefficient_texture(
@@ -613,7 +627,66 @@ pub fn encode_coefficient_texture(
     match layout {
         TextureLayout::Channels => encode_coefficient_exr(image),
         TextureLayout::Rgba => encode_packed_exr(image),
+        TextureLayout::Rgba32uiH8 => encode_h8_exr(image),
     }
+}
+
+/// Two coefficients as one channel word of the half-float packing: `lo` rounded to an IEEE
+/// half float (nearest, ties to even) in bits 0..16, `hi` in bits 16..32.
+pub fn pack_half2(lo: f32, hi: f32) -> u32 {
+    u32::from(half::f16::from_f32(lo).to_bits())
+        | (u32::from(half::f16::from_f32(hi).to_bits()) << 16)
+}
+
+/// Encodes a coefficient image in the half-float packing ([`TextureLayout::Rgba32uiH8`]): one
+/// OpenEXR of `ceil(m/8)` layers of four UINT channels, ZIP compression, with the
+/// attributes `sharpCoefficientCount` (m) and `sharpPacking` (`rgba32ui-h8`).
+pub fn encode_h8_exr(image: &CoefficientImage) -> Result<Vec<u8>, String> {
+    let count = image.width * image.height;
+    let layers = image.m.div_ceil(8);
+    let value = |p: usize, i: usize| {
+        if i < image.m {
+            image.data[p * image.m + i]
+        } else {
+            0.0
+        }
+    };
+    let mut channels: Vec<AnyChannel<FlatSamples>> = Vec::with_capacity(4 * layers);
+    for l in 0..layers {
+        for (c, name) in RGBA_LANES.iter().enumerate() {
+            let i = 8 * l + 2 * c;
+            let words: Vec<u32> = (0..count)
+                .map(|p| pack_half2(value(p, i), value(p, i + 1)))
+                .collect();
+            channels.push(AnyChannel::new(
+                format!("h{l}.{name}").as_str(),
+                FlatSamples::U32(words),
+            ));
+        }
+    }
+    let mut attributes = LayerAttributes::named("sharp");
+    attributes.other.insert(
+        exr::prelude::Text::new_or_panic("sharpCoefficientCount"),
+        exr::meta::attribute::AttributeValue::I32(image.m as i32),
+    );
+    attributes.other.insert(
+        exr::prelude::Text::new_or_panic("sharpPacking"),
+        exr::meta::attribute::AttributeValue::Text(exr::prelude::Text::new_or_panic(
+            H8_LAYOUT_NAME,
+        )),
+    );
+    let layer = Layer::new(
+        (image.width, image.height),
+        attributes,
+        Encoding::SMALL_LOSSLESS,
+        AnyChannels::sort(SmallVec::from_vec(channels)),
+    );
+    let mut buf = std::io::Cursor::new(Vec::new());
+    Image::from_layer(layer)
+        .write()
+        .to_buffered(&mut buf)
+        .map_err(|e| format!("cannot encode OpenEXR: {e}"))?;
+    Ok(buf.into_inner())
 }
 
 /// Encodes a coefficient image packed as the shaders read it ([`TextureLayout::Rgba`]): one

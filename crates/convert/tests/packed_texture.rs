@@ -144,3 +144,177 @@ fn packed_texture_matches_the_generated_fetch_helper_lane_by_lane() {
         }
     }
 }
+
+/// IEEE binary16 bits to their value, written out here (not the `half` crate the encoder
+/// uses): sign, 5-bit exponent (bias 15), 10-bit fraction, subnormals, infinities.
+fn half_value(bits: u16) -> f64 {
+    let sign = if bits & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exp = i32::from((bits >> 10) & 0x1f);
+    let frac = f64::from(bits & 0x3ff);
+    match exp {
+        0 => sign * frac * 2f64.powi(-24),
+        31 if frac == 0.0 => sign * f64::INFINITY,
+        31 => f64::NAN,
+        e => sign * (1.0 + frac / 1024.0) * 2f64.powi(e - 15),
+    }
+}
+
+/// `bits` is the half float nearest to `x`, ties to the even fraction: no neighbour
+/// (bits - 1, bits + 1 in the same sign) is closer.
+fn assert_nearest_half(bits: u16, x: f32, what: &str) {
+    let x = f64::from(x);
+    let d = half_value(bits);
+    let err = (d - x).abs();
+    for n in [bits.wrapping_sub(1), bits.wrapping_add(1)] {
+        if (n ^ bits) & 0x8000 != 0 || (n & 0x7fff) >= 0x7c00 {
+            continue;
+        }
+        let en = (half_value(n) - x).abs();
+        assert!(
+            err < en || (err == en && bits & 1 == 0),
+            "{what}: {x} stored as {bits:#06x} = {d}, but {n:#06x} = {} is nearer",
+            half_value(n)
+        );
+    }
+}
+
+/// Per constructor argument of `sharp_fetch_h8`, the (array layer, channel index) of its two
+/// `unpack` calls, read from the generated text: `let h<v> = textureLoad(t, texel, <layer>,
+/// level)` (GLSL `uvec4 h<v> = texelFetch(t, ivec3(texel, <layer>), level)`) and
+/// `unpack2x16float(h<v>.<x|y|z|w>)` (GLSL `unpackHalf2x16`).
+fn h8_fetch_layout(text: &str, unpack: &str) -> Vec<[(usize, usize); 2]> {
+    let f = &text[text.find("sharp_fetch_h8(").expect("h8 helper")..];
+    let f = &f[..f.find("\n}").expect("helper end")];
+    let mut layer_of = std::collections::HashMap::new();
+    for line in f.lines() {
+        let line = line.trim();
+        if let Some(rest) = line
+            .strip_prefix("let h")
+            .or_else(|| line.strip_prefix("uvec4 h"))
+        {
+            let var: usize = rest[..rest.find(' ').unwrap()].parse().unwrap();
+            // The layer: the number before the last ", level)" (WGSL) or "), level)" (GLSL).
+            let before = &rest[..rest.rfind("level)").unwrap()];
+            let digits: String = before
+                .trim_end_matches([',', ' ', ')'])
+                .chars()
+                .rev()
+                .take_while(|c| c.is_ascii_digit())
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .collect();
+            layer_of.insert(var, digits.parse::<usize>().unwrap());
+        }
+    }
+    let ret = &f[f.find("return SharpCoefficients(").expect("return")..];
+    let calls: Vec<(usize, usize)> = ret
+        .match_indices(unpack)
+        .map(|(i, _)| {
+            let arg = &ret[i + unpack.len()..];
+            let arg = &arg[..arg.find(')').unwrap()];
+            let (var, ch) = arg.trim_start_matches('h').split_once('.').unwrap();
+            let channel = "xyzw".find(ch).expect("channel");
+            (layer_of[&var.parse::<usize>().unwrap()], channel)
+        })
+        .collect();
+    calls.chunks(2).map(|c| [c[0], c[1]]).collect()
+}
+
+#[test]
+fn half_float_texture_holds_half_rounded_coefficients_in_the_fetch_helpers_lane_order() {
+    use sharp_convert::texture::{H8_LAYOUT_NAME, TextureLayout, encode_coefficient_texture};
+    assert_eq!(H8_LAYOUT_NAME, sharp_codegen::H8_LAYOUT_NAME);
+    assert_eq!(TextureLayout::Rgba32uiH8.name(), "rgba32ui-h8");
+    for m in 3usize..=12 {
+        let (w, h) = (5, 3);
+        // Distinct values that half floats cannot hold exactly, both signs, some tiny.
+        let data: Vec<f32> = (0..w * h * m)
+            .map(|i| {
+                let (p, j) = ((i / m) as f32, (i % m) as f32);
+                let v = 0.013 + p * 0.377 + j * 0.0917;
+                match i % 5 {
+                    0 => -v,
+                    1 => v * 1e-5,
+                    _ => v,
+                }
+            })
+            .collect();
+        let img = CoefficientImage {
+            width: w,
+            height: h,
+            m,
+            data: data.clone(),
+        };
+        let bytes = encode_coefficient_texture(&img, TextureLayout::Rgba32uiH8).unwrap();
+        let decoded = exr::prelude::read()
+            .no_deep_data()
+            .largest_resolution_level()
+            .all_channels()
+            .first_valid_layer()
+            .all_attributes()
+            .from_buffered(std::io::Cursor::new(bytes))
+            .unwrap();
+        let layer = &decoded.layer_data;
+        let layers = m.div_ceil(8);
+        assert_eq!(layer.channel_data.list.len(), 4 * layers, "m = {m}");
+        let channel = |name: &str| -> Vec<u32> {
+            let c = layer
+                .channel_data
+                .list
+                .iter()
+                .find(|c| c.name.to_string() == name)
+                .unwrap_or_else(|| panic!("m = {m}: no channel {name}"));
+            match &c.sample_data {
+                exr::prelude::FlatSamples::U32(v) => v.clone(),
+                other => panic!("m = {m}: {name} is not UINT: {other:?}"),
+            }
+        };
+        let k = m.div_ceil(4);
+        for (lang, language, unpack) in [
+            ("WGSL", Language::Wgsl, "unpack2x16float("),
+            (
+                "GLSL",
+                Language::Glsl(GlslVersion::Core450),
+                "unpackHalf2x16(",
+            ),
+        ] {
+            let text = generate_with(
+                &input(m),
+                &Options {
+                    texture_fetch: true,
+                    ..Options::new(language)
+                },
+            )
+            .unwrap();
+            let (fields, _) = fetch_layout(&text, "textureLoad(");
+            let args = h8_fetch_layout(&text, unpack);
+            assert_eq!(args.len(), k, "{lang} m = {m}: {args:?}");
+            for p in 0..w * h {
+                // Field fields[f] = vec4(unpack(arg f call 0), unpack(arg f call 1)): lanes
+                // 0, 1 the low and high half of the first channel, lanes 2, 3 of the second.
+                let mut lanes = vec![u16::MAX; 4 * k];
+                for (f, name) in fields.iter().enumerate() {
+                    let j: usize = name.trim_start_matches('c').parse().unwrap();
+                    for (half_index, (l, c)) in args[f].iter().enumerate() {
+                        let word = channel(&format!("h{l}.{}", ["R", "G", "B", "A"][*c]))[p];
+                        lanes[4 * j + 2 * half_index] = (word & 0xffff) as u16;
+                        lanes[4 * j + 2 * half_index + 1] = (word >> 16) as u16;
+                    }
+                }
+                for i in 0..m {
+                    assert_nearest_half(
+                        lanes[i],
+                        data[p * m + i],
+                        &format!("{lang} m = {m} pixel {p} coefficient {i}"),
+                    );
+                }
+                assert!(
+                    lanes[m..].iter().all(|&b| b == 0),
+                    "{lang} m = {m}: padding {:?}",
+                    &lanes[m..]
+                );
+            }
+        }
+    }
+}

@@ -42,6 +42,11 @@ pub enum TextureLayoutArg {
     /// ceil(m/4) RGBA f32 layers `c<j>.R/G/B/A`, as `sharp codegen --texture-fetch` reads
     /// them (`<stem>.sharp.rgba.exr`).
     Rgba,
+    /// ceil(m/8) layers of four UINT channels `h<l>.R/G/B/A`, two IEEE half floats each
+    /// (coefficient 8l+2c low, 8l+2c+1 high), as `sharp_fetch_h8` reads them
+    /// (`<stem>.sharp.h8.exr`).
+    #[value(name = "rgba32ui-h8")]
+    Rgba32uiH8,
 }
 
 /// Arguments of `sharp convert`.
@@ -173,6 +178,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         texture_layout: match args.texture_layout {
             TextureLayoutArg::Channels => sharp_convert::texture::TextureLayout::Channels,
             TextureLayoutArg::Rgba => sharp_convert::texture::TextureLayout::Rgba,
+            TextureLayoutArg::Rgba32uiH8 => sharp_convert::texture::TextureLayout::Rgba32uiH8,
         },
         spectral_textures: args.spectral_texture,
         spectral_stack: args.spectral_stack,
