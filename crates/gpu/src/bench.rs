@@ -46,7 +46,8 @@ pub struct Row {
     pub representation: &'static str,
     /// Values per texel: 3 (RGB), m, or 61.
     pub m: usize,
-    /// `rgba32f-3` (alpha reserved), `rgba32f-4`, `rgba16f-3`, `rgba16f-4`.
+    /// `rgba32f-3` (alpha reserved), `rgba32f-4`, `rgba16f-3`, `rgba16f-4`, `rgba32ui-h8`
+    /// (eight half floats per `rgba32uint` texel).
     pub packing: String,
     /// Texture layers.
     pub layers: usize,
@@ -56,8 +57,13 @@ pub struct Row {
     pub ms_per_frame: f64,
     /// Median wall milliseconds per frame (submit to idle).
     pub wall_ms_per_frame: f64,
-    /// `ms_per_frame` over the RGB row with the same texel format.
+    /// `ms_per_frame` over the RGB row named by `relative_to`.
     pub relative_cost: f64,
+    /// The row `relative_cost` divides by, as `rgb <packing>`: the RGB row with the same
+    /// texel format for the float packings; for `rgba32ui-h8` rows the RGB row with the
+    /// cheapest RGB texel format in the run (rgba16f, the issue's RGB, when it is there; then
+    /// rgba32f; else the RGB row in `rgba32ui-h8`). Empty when there is no such row.
+    pub relative_to: String,
     /// dE00 of the read-back image against the f64 spectral reference.
     pub de00: DeStats,
     /// dE00 of the same representation shaded on the CPU in f64 with the same (unrounded)
@@ -153,6 +159,23 @@ impl BenchReport {
                 row.de00_cpu_f64.max
             );
         }
+        let mut bases: Vec<&str> = Vec::new();
+        for row in r
+            .rows
+            .iter()
+            .filter(|row| row.packing == Packing::H8.to_string())
+        {
+            if !row.relative_to.is_empty() && !bases.contains(&row.relative_to.as_str()) {
+                bases.push(&row.relative_to);
+            }
+        }
+        if !bases.is_empty() {
+            out += &format!(
+                "vs RGB: float rows over the RGB row of their texel format; {} rows over {}\n",
+                Packing::H8,
+                bases.join(", ")
+            );
+        }
         if let Some(b) = &r.cornell_box {
             out += &format!(
                 "cornell box: {} | light {} | {} light samples, {}^2 shadow maps | atlas {}x{} | \
@@ -225,7 +248,15 @@ fn prepare(
     };
     let wgsl = quad_module(rep, packing, lights, carrier.generated.as_deref());
     let uniform = carriers::uniform(scene, carrier);
-    let pass = QuadPass::new(gpu, &wgsl, &view, &uniform, scene.width, scene.height)?;
+    let pass = QuadPass::new(
+        gpu,
+        &wgsl,
+        &view,
+        packing.format.sample_type(),
+        &uniform,
+        scene.width,
+        scene.height,
+    )?;
     Ok(Prepared {
         pass,
         _texture: texture,
@@ -271,6 +302,7 @@ pub(crate) fn measured_row(
         ms_per_frame: times.median_ms(),
         wall_ms_per_frame: median(&times.wall_ms),
         relative_cost: 0.0,
+        relative_to: String::new(),
         de00,
         de00_cpu_f64: cpu,
         de00_added_by_gpu: de00.minus(&cpu),
@@ -375,15 +407,7 @@ pub(crate) fn plan_rows(
     let mut carriers_list: Vec<(Carrier, Option<String>)> = vec![(carriers::rgb(scene), None)];
     let mut plan: Vec<(usize, Packing)> = formats
         .iter()
-        .map(|&format| {
-            (
-                0,
-                Packing {
-                    format,
-                    per_texel: 3,
-                },
-            )
-        })
+        .map(|&format| (0, Packing::rgb(format)))
         .collect();
     for b in bundles {
         carriers_list.push((
@@ -396,21 +420,13 @@ pub(crate) fn plan_rows(
     if opts.spectral {
         carriers_list.push((carriers::spectral(scene)?, None));
         let c = carriers_list.len() - 1;
-        plan.extend(formats.iter().map(|&format| {
-            (
-                c,
-                Packing {
-                    format,
-                    per_texel: 4,
-                },
-            )
-        }));
+        plan.extend(formats.iter().map(|&format| (c, Packing::full(format))));
     }
     Ok((carriers_list, plan))
 }
 
 /// One timing source for the whole table (wall if any row fell back to it) and each row's
-/// cost over the RGB row of its texel format.
+/// cost over its baseline RGB row (see [`Row::relative_to`]).
 pub(crate) fn finish_rows(rows: &mut [Row], sources: &[TimingSource]) -> TimingSource {
     // One source for the whole table: wall if any row fell back to it.
     let timing = if sources.iter().all(|s| *s == TimingSource::Timestamp) {
@@ -421,18 +437,26 @@ pub(crate) fn finish_rows(rows: &mut [Row], sources: &[TimingSource]) -> TimingS
         }
         TimingSource::Wall
     };
-    let base: Vec<(String, f64)> = rows
+    let format_of = |r: &Row| Packing::from_name(&r.packing).map(|p| p.format);
+    let base: Vec<(TexelFormat, String, f64)> = rows
         .iter()
         .filter(|r| r.representation == "rgb")
-        .map(|r| (r.packing[..7].to_string(), r.ms_per_frame))
+        .filter_map(|r| format_of(r).map(|f| (f, r.packing.clone(), r.ms_per_frame)))
         .collect();
+    let cheapest = base.iter().min_by_key(|(f, _, _)| f.baseline_rank());
     for r in rows.iter_mut() {
-        let fmt = &r.packing[..7];
-        r.relative_cost = base
-            .iter()
-            .find(|(f, _)| f == fmt)
-            .map(|(_, ms)| if *ms > 0.0 { r.ms_per_frame / ms } else { 0.0 })
-            .unwrap_or(0.0);
+        let baseline = match format_of(r) {
+            Some(TexelFormat::Rgba32uiH8) => cheapest,
+            Some(f) => base.iter().find(|(bf, _, _)| *bf == f),
+            None => None,
+        };
+        (r.relative_cost, r.relative_to) = match baseline {
+            Some((_, name, ms)) => (
+                if *ms > 0.0 { r.ms_per_frame / ms } else { 0.0 },
+                format!("rgb {name}"),
+            ),
+            None => (0.0, String::new()),
+        };
     }
     timing
 }

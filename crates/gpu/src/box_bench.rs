@@ -241,7 +241,15 @@ fn prepare(
         scene.samples.len(),
         carrier.generated.as_deref(),
     );
-    let pass = BoxPass::new(gpu, shared, &wgsl, entry, &view, &shading_uniform(carrier))?;
+    let pass = BoxPass::new(
+        gpu,
+        shared,
+        &wgsl,
+        entry,
+        &view,
+        packing.format.sample_type(),
+        &shading_uniform(carrier),
+    )?;
     Ok(Prepared {
         pass,
         _texture: texture,

@@ -272,14 +272,16 @@ pub struct BoxPass {
 }
 
 impl BoxPass {
-    /// Compiles `wgsl` with fragment entry point `entry` and binds the atlas `materials`, the
-    /// shared geometry and shadow maps, and the `shading` uniform (f32 words).
+    /// Compiles `wgsl` with fragment entry point `entry` and binds the atlas `materials` (of
+    /// sample type `materials_type`: float, or uint for the half-float packing), the shared
+    /// geometry and shadow maps, and the `shading` uniform (f32 words).
     pub fn new(
         gpu: &Gpu,
         shared: &BoxShared,
         wgsl: &str,
         entry: &str,
         materials: &wgpu::TextureView,
+        materials_type: wgpu::TextureSampleType,
         shading: &[f32],
     ) -> Result<BoxPass, GpuError> {
         let device = &gpu.device;
@@ -291,7 +293,7 @@ impl BoxPass {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("box"),
             entries: &[
-                array_texture_entry(0, wgpu::TextureSampleType::Float { filterable: false }),
+                array_texture_entry(0, materials_type),
                 uniform_entry(1, wgpu::ShaderStages::VERTEX_FRAGMENT),
                 array_texture_entry(2, wgpu::TextureSampleType::Depth),
                 uniform_entry(3, wgpu::ShaderStages::FRAGMENT),

@@ -18,8 +18,10 @@
 //! nothing is drawn), which the f64 reference shades on the CPU. Both call the same
 //! `direct_weight`.
 
-use crate::representation::{Packing, Representation};
-use crate::shaders::{SPECTRAL_VEC4, sharp_load_material};
+use crate::representation::{Packing, Representation, TexelFormat};
+use crate::shaders::{
+    SPECTRAL_VEC4, rgb_albedo, rgb_h8_loader, sharp_load_material, spectrum_loader,
+};
 use std::fmt::Write;
 
 /// Most light samples a box shader takes.
@@ -214,16 +216,27 @@ pub fn box_module(
             );
         }
     }
-    s.push_str(SHADING_COMMON);
+    if packing.format == TexelFormat::Rgba32uiH8 {
+        s.push_str(&SHADING_COMMON.replacen(
+            "var materials: texture_2d_array<f32>",
+            "var materials: texture_2d_array<u32>",
+            1,
+        ));
+    } else {
+        s.push_str(SHADING_COMMON);
+    }
     let head = "@fragment\nfn fs_main(i: VsOut) -> @location(0) vec4<f32> {\n";
     match rep {
         Representation::Rgb => {
+            rgb_h8_loader(&mut s, packing);
             s.push_str(head);
-            s.push_str(
-                "    if i.kind > 0.5 {\n        return vec4<f32>(shading.light.xyz, 1.0);\n    }\n\
-                 \x20   let albedo = textureLoad(materials, atlas_texel(i.uv, i.region), 0, 0).xyz;\n\
+            let _ = writeln!(
+                s,
+                "    if i.kind > 0.5 {{\n        return vec4<f32>(shading.light.xyz, 1.0);\n    }}\n\
+                 \x20   let albedo = {};\n\
                  \x20   let g = direct_weight(i.world, i.normal);\n\
-                 \x20   return vec4<f32>(shading.light.xyz * albedo * g, 1.0);\n}\n",
+                 \x20   return vec4<f32>(shading.light.xyz * albedo * g, 1.0);\n}}",
+                rgb_albedo(packing, "atlas_texel(i.uv, i.region)")
             );
         }
         Representation::Sharp { m } => {
@@ -248,14 +261,23 @@ pub fn box_module(
                  \x20   return rgb;\n}}",
                 2 * n
             );
+            let h8 = packing.format == TexelFormat::Rgba32uiH8;
+            if h8 {
+                spectrum_loader(&mut s, packing);
+            }
             s.push_str(head);
+            let (load, texel) = if h8 {
+                ("\n    var r = load_spectrum(t);", "r[j]")
+            } else {
+                ("", "textureLoad(materials, t, j, 0)")
+            };
             let _ = writeln!(
                 s,
                 "    if i.kind > 0.5 {{\n        return vec4<f32>(spectrum_to_rgb(shading.light.s), 1.0);\n    }}\n\
-                 \x20   let t = atlas_texel(i.uv, i.region);\n\
+                 \x20   let t = atlas_texel(i.uv, i.region);{load}\n\
                  \x20   var acc: array<vec4<f32>, {n}>;\n\
                  \x20   for (var j = 0; j < {n}; j++) {{\n\
-                 \x20       acc[j] = shading.light.s[j] * textureLoad(materials, t, j, 0);\n\
+                 \x20       acc[j] = shading.light.s[j] * {texel};\n\
                  \x20   }}\n\
                  \x20   let g = direct_weight(i.world, i.normal);\n\
                  \x20   return vec4<f32>(spectrum_to_rgb(acc) * g, 1.0);\n}}"
@@ -268,7 +290,6 @@ pub fn box_module(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::representation::TexelFormat;
 
     fn validate(src: &str) {
         let module = naga::front::wgsl::parse_str(src).unwrap_or_else(|e| {
@@ -291,5 +312,7 @@ mod tests {
         validate(&shadow_module(8));
         validate(&box_module(Representation::Rgb, p, 8, None));
         validate(&box_module(Representation::Spectral, p, 8, None));
+        validate(&box_module(Representation::Rgb, Packing::H8, 8, None));
+        validate(&box_module(Representation::Spectral, Packing::H8, 8, None));
     }
 }

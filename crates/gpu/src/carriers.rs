@@ -9,7 +9,7 @@ use crate::representation::{Representation, SPECTRAL_SAMPLES};
 use crate::scene::{QuadScene, SceneSpectra};
 use crate::shaders::SPECTRAL_VEC4;
 use sharp_bundle::{Bundle, DisplaySpace};
-use sharp_codegen::{CodegenInput, Language, generate};
+use sharp_codegen::{CodegenInput, Language, Options, generate_with};
 use sharp_colour::{Observer, RgbSpace, renderer_rgb::RendererRgb};
 
 /// The data of one representation for one scene.
@@ -69,7 +69,8 @@ pub fn rgb(scene: &impl SceneSpectra) -> Carrier {
 }
 
 /// Sharp coefficients of `bundle` (any m the code generator packs); the shader module is
-/// `sharp_codegen::generate` of the bundle for linear sRGB.
+/// `sharp_codegen::generate_with` of the bundle for linear sRGB with the texture fetch
+/// helpers (`sharp codegen --lang wgsl --texture-fetch`).
 pub fn sharp(scene: &impl SceneSpectra, bundle: &Bundle, name: &str) -> Result<Carrier, GpuError> {
     let m = bundle.m();
     let project = |s: &[f64]| {
@@ -98,8 +99,16 @@ pub fn sharp(scene: &impl SceneSpectra, bundle: &Bundle, name: &str) -> Result<C
         out
     });
     let input = CodegenInput::from_bundle(bundle, name, DisplaySpace::SrgbLinear);
-    let generated = generate(&input, Language::Wgsl, false)
-        .map_err(|e| GpuError::Input(format!("bundle {name}: code generation: {e}")))?;
+    // `sharp codegen --lang wgsl --texture-fetch`: the half-float packing reads its texels
+    // through the generated `sharp_fetch_h8`.
+    let generated = generate_with(
+        &input,
+        &Options {
+            texture_fetch: true,
+            ..Options::new(Language::Wgsl)
+        },
+    )
+    .map_err(|e| GpuError::Input(format!("bundle {name}: code generation: {e}")))?;
     Ok(Carrier {
         rep: Representation::Sharp { m },
         lights: light_c.iter().map(|c| sharp_codegen::pack(c)).collect(),

@@ -1,5 +1,6 @@
-//! Headless device setup: the first adapter wgpu offers (lavapipe on a machine without a GPU),
-//! with timestamp queries when the adapter has them.
+//! Headless device setup: the first Vulkan, Metal or DX12 adapter wgpu offers (lavapipe on a
+//! machine without a GPU; OpenGL only as a fallback, and only if it can render the bench's
+//! formats), with timestamp queries when the adapter has them.
 
 use crate::GpuError;
 use serde::Serialize;
@@ -30,7 +31,8 @@ pub struct Gpu {
 }
 
 impl Gpu {
-    /// Opens the default adapter; [`GpuError::NoAdapter`] when there is none.
+    /// Opens the adapter (`WGPU_BACKEND` if set, else Vulkan / Metal / DX12, else OpenGL);
+    /// [`GpuError::NoAdapter`] when there is none that can render the bench's formats.
     ///
     /// Sets `XDG_RUNTIME_DIR=/tmp` when it is unset (silences a Vulkan loader warning on
     /// headless machines); call this before spawning threads that read the environment.
@@ -44,16 +46,95 @@ impl Gpu {
     }
 }
 
-async fn open() -> Result<Gpu, GpuError> {
-    let instance =
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+/// The backends sharp-gpu is written and measured for.
+const PREFERRED_BACKENDS: wgpu::Backends = wgpu::Backends::VULKAN
+    .union(wgpu::Backends::METAL)
+    .union(wgpu::Backends::DX12);
+
+/// Texture formats every bench row needs, with the usages it needs of them: the colour target
+/// (rendered to, copied out), the material texel formats and the Cornell box's shadow maps.
+const REQUIRED_FORMATS: [(wgpu::TextureFormat, wgpu::TextureUsages); 5] = [
+    (
+        crate::pipeline::TARGET_FORMAT,
+        wgpu::TextureUsages::RENDER_ATTACHMENT.union(wgpu::TextureUsages::COPY_SRC),
+    ),
+    (
+        wgpu::TextureFormat::Rgba32Float,
+        wgpu::TextureUsages::TEXTURE_BINDING,
+    ),
+    (
+        wgpu::TextureFormat::Rgba16Float,
+        wgpu::TextureUsages::TEXTURE_BINDING,
+    ),
+    (
+        wgpu::TextureFormat::Rgba32Uint,
+        wgpu::TextureUsages::TEXTURE_BINDING,
+    ),
+    (
+        wgpu::TextureFormat::Depth32Float,
+        wgpu::TextureUsages::RENDER_ATTACHMENT.union(wgpu::TextureUsages::TEXTURE_BINDING),
+    ),
+];
+
+/// Why `adapter` cannot run the bench's pipelines (a format it cannot render to or sample),
+/// or `None` when it can.
+fn unusable(adapter: &wgpu::Adapter) -> Option<String> {
+    let info = adapter.get_info();
+    for (format, usages) in REQUIRED_FORMATS {
+        let have = adapter.get_texture_format_features(format).allowed_usages;
+        if !have.contains(usages) {
+            return Some(format!(
+                "adapter {} ({:?}) does not support {format:?} for {:?} (it has {:?})",
+                info.name,
+                info.backend,
+                usages.difference(have),
+                have
+            ));
+        }
+    }
+    None
+}
+
+/// The first usable adapter of `backends` (high performance preferred), or why there is none.
+async fn adapter_of(backends: wgpu::Backends) -> Result<wgpu::Adapter, String> {
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+        backends,
+        ..wgpu::InstanceDescriptor::new_without_display_handle_from_env()
+    });
     let adapter = instance
         .request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             ..Default::default()
         })
         .await
-        .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        .map_err(|e| format!("{backends:?}: {e}"))?;
+    match unusable(&adapter) {
+        Some(why) => Err(why),
+        None => Ok(adapter),
+    }
+}
+
+/// The adapter: `WGPU_BACKEND`'s backends when it is set; else Vulkan, Metal or DX12, falling
+/// back to an OpenGL adapter only when none of those exists. An adapter that cannot render
+/// the bench's formats (an OpenGL llvmpipe cannot render to `rgba32float`) is no adapter:
+/// [`GpuError::NoAdapter`], so the CLI exits 3 and the tests print SKIPPED instead of failing
+/// on a pipeline error.
+async fn choose_adapter() -> Result<wgpu::Adapter, GpuError> {
+    if let Some(backends) = wgpu::Backends::from_env() {
+        return adapter_of(backends)
+            .await
+            .map_err(|e| GpuError::NoAdapter(format!("WGPU_BACKEND: {e}")));
+    }
+    match adapter_of(PREFERRED_BACKENDS).await {
+        Ok(a) => Ok(a),
+        Err(preferred) => adapter_of(wgpu::Backends::GL).await.map_err(|gl| {
+            GpuError::NoAdapter(format!("no usable adapter: {preferred}; fallback {gl}"))
+        }),
+    }
+}
+
+async fn open() -> Result<Gpu, GpuError> {
+    let adapter = choose_adapter().await?;
     let info = adapter.get_info();
     let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
     let required_features = if timestamps {

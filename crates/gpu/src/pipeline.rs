@@ -112,12 +112,14 @@ impl FrameTimes {
 }
 
 impl QuadPass {
-    /// Compiles `wgsl` (entry points `vs_main`, `fs_main`) and binds `materials` and the
-    /// uniform `scene` (f32 words, laid out as the shader's `Scene`).
+    /// Compiles `wgsl` (entry points `vs_main`, `fs_main`) and binds `materials` (of sample
+    /// type `materials_type`: float, or uint for the half-float packing) and the uniform
+    /// `scene` (f32 words, laid out as the shader's `Scene`).
     pub fn new(
         gpu: &Gpu,
         wgsl: &str,
         materials: &wgpu::TextureView,
+        materials_type: wgpu::TextureSampleType,
         scene: &[f32],
         width: u32,
         height: u32,
@@ -135,7 +137,7 @@ impl QuadPass {
                     binding: 0,
                     visibility: wgpu::ShaderStages::FRAGMENT,
                     ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        sample_type: materials_type,
                         view_dimension: wgpu::TextureViewDimension::D2Array,
                         multisampled: false,
                     },

@@ -15,6 +15,10 @@ pub enum TexelFormat {
     Rgba16f,
     /// Four 32-bit floats per texel (16 bytes).
     Rgba32f,
+    /// Four 32-bit unsigned integers per texel (16 bytes), each holding two IEEE half floats:
+    /// eight values per texel (`sharp_codegen::H8_LAYOUT_NAME`, read by `sharp_fetch_h8`).
+    #[serde(rename = "rgba32ui-h8")]
+    Rgba32uiH8,
 }
 
 impl TexelFormat {
@@ -22,7 +26,44 @@ impl TexelFormat {
     pub fn bytes_per_texel(self) -> u64 {
         match self {
             TexelFormat::Rgba16f => 8,
-            TexelFormat::Rgba32f => 16,
+            TexelFormat::Rgba32f | TexelFormat::Rgba32uiH8 => 16,
+        }
+    }
+
+    /// Most values one texel holds: 4, or 8 for the half-float packing.
+    pub fn max_per_texel(self) -> usize {
+        match self {
+            TexelFormat::Rgba16f | TexelFormat::Rgba32f => 4,
+            TexelFormat::Rgba32uiH8 => 8,
+        }
+    }
+
+    /// The bind group's sample type: unfilterable float, or unsigned integer for the
+    /// half-float packing.
+    pub fn sample_type(self) -> wgpu::TextureSampleType {
+        match self {
+            TexelFormat::Rgba16f | TexelFormat::Rgba32f => {
+                wgpu::TextureSampleType::Float { filterable: false }
+            }
+            TexelFormat::Rgba32uiH8 => wgpu::TextureSampleType::Uint,
+        }
+    }
+
+    /// The WGSL sampled type of the material texture: `f32`, or `u32`.
+    pub fn wgsl_sampled_type(self) -> &'static str {
+        match self {
+            TexelFormat::Rgba16f | TexelFormat::Rgba32f => "f32",
+            TexelFormat::Rgba32uiH8 => "u32",
+        }
+    }
+
+    /// Rank of "cheapest RGB" for the cost baseline: fewer bytes per texel first, float
+    /// formats before the integer one at equal bytes.
+    pub(crate) fn baseline_rank(self) -> u8 {
+        match self {
+            TexelFormat::Rgba16f => 0,
+            TexelFormat::Rgba32f => 1,
+            TexelFormat::Rgba32uiH8 => 2,
         }
     }
 
@@ -31,31 +72,63 @@ impl TexelFormat {
         match self {
             TexelFormat::Rgba16f => wgpu::TextureFormat::Rgba16Float,
             TexelFormat::Rgba32f => wgpu::TextureFormat::Rgba32Float,
+            TexelFormat::Rgba32uiH8 => wgpu::TextureFormat::Rgba32Uint,
         }
     }
 
-    /// `rgba16f` or `rgba32f`.
+    /// `rgba16f`, `rgba32f` or `rgba32ui`.
     pub fn name(self) -> &'static str {
         match self {
             TexelFormat::Rgba16f => "rgba16f",
             TexelFormat::Rgba32f => "rgba32f",
+            TexelFormat::Rgba32uiH8 => "rgba32ui",
         }
     }
 }
 
-/// How values are laid out in texture layers: the format and how many channels per texel
-/// hold values (3: the seed's layout, alpha reserved; 4: every channel used).
+/// How values are laid out in texture layers: the format and how many values per texel
+/// (3: the seed's layout, alpha reserved; 4: every channel used; 8: two half floats per
+/// channel of an `rgba32uint` texel, [`Packing::H8`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Packing {
     /// Texel format.
     pub format: TexelFormat,
-    /// Values per texel: 3 (alpha reserved) or 4.
+    /// Values per texel: 3 (alpha reserved) or 4; 8 for [`TexelFormat::Rgba32uiH8`].
     pub per_texel: usize,
 }
 
 impl Packing {
+    /// The half-float packing `rgba32ui-h8`: eight IEEE halves per `rgba32uint` texel,
+    /// value `8l + 2c` in the low and `8l + 2c + 1` in the high 16 bits of channel c of
+    /// layer l (what `unpack2x16float` returns as `.x` / `.y`).
+    pub const H8: Packing = Packing {
+        format: TexelFormat::Rgba32uiH8,
+        per_texel: 8,
+    };
+
+    /// The packing of the RGB rows in `format`: three values (alpha unused), or the
+    /// half-float packing.
+    pub fn rgb(format: TexelFormat) -> Packing {
+        match format {
+            TexelFormat::Rgba32uiH8 => Packing::H8,
+            _ => Packing {
+                format,
+                per_texel: 3,
+            },
+        }
+    }
+
+    /// Every value slot of `format` used (four per float texel, eight per half-float texel):
+    /// the packing of the spectral rows.
+    pub fn full(format: TexelFormat) -> Packing {
+        Packing {
+            format,
+            per_texel: format.max_per_texel(),
+        }
+    }
+
     /// Every packing the bench knows, in the order it reports them.
-    pub const ALL: [Packing; 4] = [
+    pub const ALL: [Packing; 5] = [
         Packing {
             format: TexelFormat::Rgba32f,
             per_texel: 3,
@@ -72,9 +145,10 @@ impl Packing {
             format: TexelFormat::Rgba16f,
             per_texel: 4,
         },
+        Packing::H8,
     ];
 
-    /// Parses `rgba32f-3`, `rgba16f-4`, ...
+    /// Parses `rgba32f-3`, `rgba16f-4`, `rgba32ui-h8`, ...
     pub fn from_name(name: &str) -> Option<Packing> {
         Packing::ALL
             .into_iter()
@@ -89,7 +163,10 @@ impl Packing {
 
 impl fmt::Display for Packing {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}-{}", self.format.name(), self.per_texel)
+        match self.format {
+            TexelFormat::Rgba32uiH8 => write!(f, "{}-h{}", self.format.name(), self.per_texel),
+            _ => write!(f, "{}-{}", self.format.name(), self.per_texel),
+        }
     }
 }
 
@@ -176,5 +253,23 @@ mod tests {
             assert_eq!(Packing::from_name(&p.to_string()), Some(p));
         }
         assert_eq!(Packing::from_name("rgba8-4"), None);
+        assert_eq!(Packing::H8.to_string(), sharp_codegen::H8_LAYOUT_NAME);
+        assert_eq!(Packing::rgb(TexelFormat::Rgba32uiH8), Packing::H8);
+        assert_eq!(Packing::rgb(TexelFormat::Rgba16f).to_string(), "rgba16f-3");
+        assert_eq!(Packing::full(TexelFormat::Rgba32f).to_string(), "rgba32f-4");
+    }
+
+    #[test]
+    fn half_float_packing_takes_one_texel_for_eight_values() {
+        let l = |m| Representation::Sharp { m }.layers(Packing::H8);
+        assert_eq!(
+            (3..=12).map(l).collect::<Vec<_>>(),
+            [1, 1, 1, 1, 1, 1, 2, 2, 2, 2]
+        );
+        assert_eq!(Representation::Spectral.layers(Packing::H8), 8);
+        assert_eq!(
+            texture_bytes(Representation::Sharp { m: 8 }, Packing::H8, 4, 2),
+            4 * 2 * 16
+        );
     }
 }

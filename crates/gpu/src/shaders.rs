@@ -9,7 +9,7 @@
 //! representation's own type and, for spectral, the 3 x 61 matrix to display RGB as 48 `vec4`s
 //! (row r, samples 4j..4j+3 at index 16 r + j).
 
-use crate::representation::{Packing, Representation};
+use crate::representation::{Packing, Representation, TexelFormat};
 use std::fmt::Write;
 
 /// Number of `vec4`s of a 61-sample spectrum (64 lanes, the last three zero).
@@ -71,9 +71,11 @@ pub fn quad_module(
         let _ = writeln!(s, "    to_rgb: array<vec4<f32>, {}>,", 3 * SPECTRAL_VEC4);
     }
     let _ = writeln!(s, "}}");
-    s.push_str(
-        "@group(0) @binding(0) var materials: texture_2d_array<f32>;\n\
-         @group(0) @binding(1) var<uniform> scene: Scene;\n",
+    let _ = writeln!(
+        s,
+        "@group(0) @binding(0) var materials: texture_2d_array<{}>;\n\
+         @group(0) @binding(1) var<uniform> scene: Scene;",
+        packing.format.wgsl_sampled_type()
     );
     s.push_str(VERTEX);
     s.push_str(
@@ -86,9 +88,9 @@ fn light_weight(i: u32, uv: vec2<f32>) -> f32 {
 "#,
     );
     match rep {
-        Representation::Rgb => rgb_fragment(&mut s, lights),
+        Representation::Rgb => rgb_fragment(&mut s, packing, lights),
         Representation::Sharp { m } => sharp_fragment(&mut s, m, packing, lights),
-        Representation::Spectral => spectral_fragment(&mut s, lights),
+        Representation::Spectral => spectral_fragment(&mut s, packing, lights),
     }
     s
 }
@@ -96,9 +98,61 @@ fn light_weight(i: u32, uv: vec2<f32>) -> f32 {
 /// The fragment entry point's head: texel coordinates and quad coordinates.
 const FS_HEAD: &str = "@fragment\nfn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {\n    let t = vec2<i32>(pos.xy);\n";
 
-fn rgb_fragment(s: &mut String, lights: ShaderLights) {
+/// The expression of texel `t`'s RGB albedo (`vec3<f32>`); for the half-float packing it
+/// calls `load_albedo_h8`, which [`rgb_h8_loader`] writes.
+pub(crate) fn rgb_albedo(packing: Packing, t: &str) -> String {
+    if packing.format == TexelFormat::Rgba32uiH8 {
+        format!("load_albedo_h8({t})")
+    } else {
+        format!("textureLoad(materials, {t}, 0, 0).xyz")
+    }
+}
+
+/// `fn load_albedo_h8(t: vec2<i32>) -> vec3<f32>`: R, G in channel x, B in the low half of y
+/// (half-float packing only; nothing otherwise).
+pub(crate) fn rgb_h8_loader(s: &mut String, packing: Packing) {
+    if packing.format == TexelFormat::Rgba32uiH8 {
+        s.push_str(
+            "fn load_albedo_h8(t: vec2<i32>) -> vec3<f32> {\n\
+             \x20   let h = textureLoad(materials, t, 0, 0);\n\
+             \x20   return vec3<f32>(unpack2x16float(h.x), unpack2x16float(h.y).x);\n}\n",
+        );
+    }
+}
+
+/// `fn load_spectrum(t: vec2<i32>) -> array<vec4<f32>, 16>`: the 64 lanes (61 samples, then
+/// zeros) of texel `t`, from 16 float layers or 8 half-float layers.
+pub(crate) fn spectrum_loader(s: &mut String, packing: Packing) {
+    let _ = writeln!(
+        s,
+        "fn load_spectrum(t: vec2<i32>) -> array<vec4<f32>, {SPECTRAL_VEC4}> {{\n\
+         \x20   var r: array<vec4<f32>, {SPECTRAL_VEC4}>;"
+    );
+    if packing.format == TexelFormat::Rgba32uiH8 {
+        let _ = writeln!(
+            s,
+            "    for (var j = 0; j < {}; j++) {{\n\
+             \x20       let h = textureLoad(materials, t, j, 0);\n\
+             \x20       r[2 * j] = vec4<f32>(unpack2x16float(h.x), unpack2x16float(h.y));\n\
+             \x20       r[2 * j + 1] = vec4<f32>(unpack2x16float(h.z), unpack2x16float(h.w));\n\
+             \x20   }}",
+            SPECTRAL_VEC4 / 2
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "    for (var j = 0; j < {SPECTRAL_VEC4}; j++) {{\n\
+             \x20       r[j] = textureLoad(materials, t, j, 0);\n\
+             \x20   }}"
+        );
+    }
+    s.push_str("    return r;\n}\n");
+}
+
+fn rgb_fragment(s: &mut String, packing: Packing, lights: ShaderLights) {
+    rgb_h8_loader(s, packing);
     s.push_str(FS_HEAD);
-    s.push_str("    let albedo = textureLoad(materials, t, 0, 0).xyz;\n");
+    let _ = writeln!(s, "    let albedo = {};", rgb_albedo(packing, "t"));
     if lights.ambient {
         s.push_str("    let rgb = scene.lights[0].xyz * albedo;\n");
     } else {
@@ -115,8 +169,16 @@ fn rgb_fragment(s: &mut String, lights: ShaderLights) {
 
 /// `fn load_material(t: vec2<i32>) -> SharpCoefficients`: the m coefficients of texel `t` of
 /// the `materials` array texture (coefficient i in channel i % p of layer i / p; lanes past m
-/// zero).
+/// zero). The half-float packing calls the generated `sharp_fetch_h8` (the module must be
+/// generated with the texture fetch helpers).
 pub(crate) fn sharp_load_material(s: &mut String, m: usize, packing: Packing) {
+    if packing.format == TexelFormat::Rgba32uiH8 {
+        s.push_str(
+            "fn load_material(t: vec2<i32>) -> SharpCoefficients {\n\
+             \x20   return sharp_fetch_h8(materials, t, 0);\n}\n",
+        );
+        return;
+    }
     let p = packing.per_texel;
     let layers = packing.layers(m);
     let k = m.div_ceil(4);
@@ -171,16 +233,23 @@ fn sharp_fragment(s: &mut String, m: usize, packing: Packing, lights: ShaderLigh
     s.push_str("    return vec4<f32>(sharp_to_rgb(c), 1.0);\n}\n");
 }
 
-fn spectral_fragment(s: &mut String, lights: ShaderLights) {
+fn spectral_fragment(s: &mut String, packing: Packing, lights: ShaderLights) {
+    if packing.format == TexelFormat::Rgba32uiH8 {
+        spectrum_loader(s, packing);
+    }
     s.push_str(FS_HEAD);
-    let _ = writeln!(
-        s,
-        "    var r: array<vec4<f32>, {SPECTRAL_VEC4}>;\n\
-         \x20   for (var j = 0; j < {SPECTRAL_VEC4}; j++) {{\n\
-         \x20       r[j] = textureLoad(materials, t, j, 0);\n\
-         \x20   }}\n\
-         \x20   var acc: array<vec4<f32>, {SPECTRAL_VEC4}>;"
-    );
+    if packing.format == TexelFormat::Rgba32uiH8 {
+        s.push_str("    var r = load_spectrum(t);\n");
+    } else {
+        let _ = writeln!(
+            s,
+            "    var r: array<vec4<f32>, {SPECTRAL_VEC4}>;\n\
+             \x20   for (var j = 0; j < {SPECTRAL_VEC4}; j++) {{\n\
+             \x20       r[j] = textureLoad(materials, t, j, 0);\n\
+             \x20   }}"
+        );
+    }
+    let _ = writeln!(s, "    var acc: array<vec4<f32>, {SPECTRAL_VEC4}>;");
     if lights.ambient {
         let _ = writeln!(
             s,

@@ -1,60 +1,87 @@
 //! Material textures: the values of each palette entry packed into texture layers (value i
-//! in channel i % p of layer i / p, unused channels zero) and uploaded as one 2D array
-//! texture, layer-major.
+//! in slot i % p of layer i / p, unused slots zero) and uploaded as one 2D array texture,
+//! layer-major. Float formats have one value per channel; the half-float packing
+//! (`rgba32ui-h8`) has eight per texel, slot s in channel s / 2 (low 16 bits for even s, high
+//! for odd), as `unpack2x16float` / `unpackHalf2x16` read them.
 
 use crate::representation::{Packing, TexelFormat};
 use wgpu::util::DeviceExt;
 
+/// The IEEE half-float bits of `x`, rounded to nearest, ties to even (the `half` crate).
+pub fn f16_bits(x: f32) -> u16 {
+    half::f16::from_f32(x).to_bits()
+}
+
+/// Two values as one `u32` of the half-float packing: `lo` in bits 0..16, `hi` in 16..32.
+pub fn pack_half2(lo: f32, hi: f32) -> u32 {
+    u32::from(f16_bits(lo)) | (u32::from(f16_bits(hi)) << 16)
+}
+
+/// The bytes of one texel of `format` holding `slots` (at most `format.max_per_texel()`
+/// values; missing slots are zero).
+fn texel_bytes(format: TexelFormat, slots: &[f32], out: &mut Vec<u8>) {
+    let slot = |i: usize| slots.get(i).copied().unwrap_or(0.0);
+    match format {
+        TexelFormat::Rgba32f => {
+            for c in 0..4 {
+                out.extend_from_slice(&slot(c).to_le_bytes());
+            }
+        }
+        TexelFormat::Rgba16f => {
+            for c in 0..4 {
+                out.extend_from_slice(&f16_bits(slot(c)).to_le_bytes());
+            }
+        }
+        TexelFormat::Rgba32uiH8 => {
+            for c in 0..4 {
+                out.extend_from_slice(&pack_half2(slot(2 * c), slot(2 * c + 1)).to_le_bytes());
+            }
+        }
+    }
+}
+
 /// The texel data of a `width` x `height` texture whose texel t shows palette entry
 /// `texels[t]`, with `values[e]` the values of entry e (all of one length). Returns the
-/// layer-major bytes in the packing's format and the number of layers.
+/// layer-major bytes in the packing's format.
 pub fn pack_layers(
     values: &[Vec<f64>],
     texels: &[u32],
     packing: Packing,
     layers: usize,
 ) -> Vec<u8> {
-    let p = packing.per_texel;
-    // Each palette entry's texels, converted once: layers x 4 channels.
-    let packed: Vec<Vec<[f32; 4]>> = values
+    let p = packing.per_texel.min(packing.format.max_per_texel());
+    let bpt = packing.format.bytes_per_texel() as usize;
+    // Each palette entry's texels, converted once: layers x bytes per texel.
+    let packed: Vec<Vec<u8>> = values
         .iter()
         .map(|v| {
-            (0..layers)
-                .map(|l| {
-                    let mut t = [0.0f32; 4];
-                    for (c, slot) in t.iter_mut().enumerate().take(p) {
-                        if let Some(x) = v.get(l * p + c) {
-                            *slot = *x as f32;
-                        }
-                    }
-                    t
-                })
-                .collect()
+            let mut bytes = Vec::with_capacity(layers * bpt);
+            for l in 0..layers {
+                let slots: Vec<f32> = (0..p)
+                    .map(|c| v.get(l * p + c).map_or(0.0, |x| *x as f32))
+                    .collect();
+                texel_bytes(packing.format, &slots, &mut bytes);
+            }
+            bytes
         })
         .collect();
-    let bpt = packing.format.bytes_per_texel() as usize;
     let mut out = Vec::with_capacity(layers * texels.len() * bpt);
     for l in 0..layers {
         for &e in texels {
-            let t = packed[e as usize][l];
-            match packing.format {
-                TexelFormat::Rgba32f => out.extend_from_slice(bytemuck::cast_slice(&t)),
-                TexelFormat::Rgba16f => {
-                    for x in t {
-                        out.extend_from_slice(&half::f16::from_f32(x).to_bits().to_le_bytes());
-                    }
-                }
-            }
+            out.extend_from_slice(&packed[e as usize][l * bpt..(l + 1) * bpt]);
         }
     }
     out
 }
 
-/// The value a texel of `format` stores for `x` (f16 rounding for `rgba16f`).
+/// The value a texel of `format` stores for `x` (f16 rounding for `rgba16f` and the
+/// half-float packing).
 pub fn stored_value(format: TexelFormat, x: f64) -> f64 {
     match format {
         TexelFormat::Rgba32f => f64::from(x as f32),
-        TexelFormat::Rgba16f => f64::from(half::f16::from_f32(x as f32).to_f32()),
+        TexelFormat::Rgba16f | TexelFormat::Rgba32uiH8 => {
+            f64::from(half::f16::from_f32(x as f32).to_f32())
+        }
     }
 }
 
@@ -126,5 +153,40 @@ mod tests {
             stored_value(TexelFormat::Rgba16f, 1.0 / 3.0),
             0.333251953125
         );
+    }
+
+    #[test]
+    fn half_bits_round_to_nearest_even() {
+        // Known IEEE binary16 bit patterns.
+        assert_eq!(f16_bits(1.0), 0x3c00);
+        assert_eq!(f16_bits(-2.0), 0xc000);
+        assert_eq!(f16_bits(0.5), 0x3800);
+        assert_eq!(f16_bits(65504.0), 0x7bff);
+        assert_eq!(f16_bits(1.0 / 3.0), 0x3555);
+        assert_eq!(f16_bits(2.0f32.powi(-24)), 0x0001); // smallest subnormal
+        // 1 + 2^-11 is halfway between 1 and 1 + 2^-10: ties to even (1.0); 1 + 3 * 2^-11
+        // is halfway between 1 + 2^-10 (odd) and 1 + 2^-9 (even).
+        assert_eq!(f16_bits(1.0 + 2.0f32.powi(-11)), 0x3c00);
+        assert_eq!(f16_bits(1.0 + 3.0 * 2.0f32.powi(-11)), 0x3c02);
+        assert_eq!(f16_bits(65520.0), 0x7c00); // rounds to infinity
+        assert_eq!(pack_half2(1.0, -2.0), 0xc000_3c00);
+    }
+
+    #[test]
+    fn half_float_packing_layout() {
+        // Nine values: layer 0 holds 0..8 (two per channel, low half first), layer 1 value 8.
+        let values = vec![(0..9).map(|i| i as f64).collect::<Vec<_>>()];
+        let bytes = pack_layers(&values, &[0], Packing::H8, 2);
+        assert_eq!(bytes.len(), 32);
+        let words: Vec<u32> = bytes
+            .chunks(4)
+            .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        let h = |x: f32| u32::from(half::f16::from_f32(x).to_bits());
+        for c in 0..4 {
+            let (lo, hi) = ((2 * c) as f32, (2 * c + 1) as f32);
+            assert_eq!(words[c], h(lo) | (h(hi) << 16), "channel {c}");
+        }
+        assert_eq!(&words[4..], &[h(8.0), 0, 0, 0]);
     }
 }

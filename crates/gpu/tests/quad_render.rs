@@ -203,3 +203,150 @@ fn ambient_sharp_m8_half_floats() {
         }
     }
 }
+
+/// The value an IEEE half float stores for `x` (the `half` crate's round to nearest even,
+/// not sharp-gpu's packer).
+fn half_rounded(x: f64) -> f64 {
+    f64::from(half::f16::from_f64(x).to_f32())
+}
+
+/// Sharp display RGB of a pixel with the material's coefficients rounded to half floats (what
+/// the `rgba32ui-h8` texture stores; the lights stay f32 uniforms).
+fn sharp_pixel_half(scene: &QuadScene, bundle: &Bundle, x: u32, y: u32) -> [f64; 3] {
+    let r = &scene.palette[scene.texels[(y * scene.width + x) as usize] as usize];
+    let cr: Vec<f64> = bundle
+        .project(r)
+        .iter()
+        .map(|v| half_rounded(f64::from(*v as f32)))
+        .collect();
+    let mut c = vec![0.0; bundle.m()];
+    for (l, w) in scene.lights.iter().zip(weights(scene, x, y)) {
+        for (a, b) in c.iter_mut().zip(mul(&bundle.project(&l.spd), &cr)) {
+            *a += w * b;
+        }
+    }
+    bundle.coeffs_to(DisplaySpace::SrgbLinear, &c)
+}
+
+/// numpy's linear-interpolation percentile of `v` (sorted here).
+fn percentile(mut v: Vec<f64>, q: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let pos = q / 100.0 * (v.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    v[lo] + (v[hi] - v[lo]) * (pos - lo as f64)
+}
+
+/// `rgba32ui-h8`: eight half floats per rgba32uint texel, read by the generated
+/// `sharp_fetch_h8`. m = 4 and 8 take one layer (one fetch), ambient and 4 lights; the image
+/// equals the f64 shading of the half-rounded coefficients within f32 tolerance, and what the
+/// GPU path adds to the basis's own dE00 is within 0.01 at p99.
+#[test]
+fn half_float_packing_one_fetch_matches_half_rounded_model() {
+    let Some(gpu) = gpu() else { return };
+    let h8 = Packing::H8;
+    assert_eq!(h8.to_string(), "rgba32ui-h8");
+    for lighting in [Lighting::Ambient, Lighting::Lights(4)] {
+        let scene = QuadScene::new(W, H, lighting).unwrap();
+        for m in [4usize, 8] {
+            let bundle = bases::fit_bundle(&scene, m).unwrap();
+            let c = carriers::sharp(&scene, &bundle, &format!("fit-m{m}")).unwrap();
+            let (row, image) = bench::render_once(&gpu, &scene, &c, h8, 1).unwrap();
+            assert_eq!(row.packing, "rgba32ui-h8");
+            assert_eq!(row.layers, 1, "m = {m}: one texel");
+            assert_eq!(row.texture_bytes, u64::from(W * H) * 16);
+            let mut worst_rgb: f64 = 0.0;
+            let (mut de_gpu, mut de_cpu) = (Vec::new(), Vec::new());
+            for y in 0..H {
+                for x in 0..W {
+                    let want = sharp_pixel_half(&scene, &bundle, x, y);
+                    let got = image[(y * W + x) as usize];
+                    for ch in 0..3 {
+                        worst_rgb = worst_rgb.max((f64::from(got[ch]) - want[ch]).abs());
+                    }
+                    let exact = sharp_pixel(&scene, &bundle, x, y);
+                    let (reference, cpu) = labs(&scene, x, y, exact);
+                    let (_, gpu_lab) = labs(&scene, x, y, [got[0], got[1], got[2]].map(f64::from));
+                    de_gpu.push(delta_e_2000(gpu_lab, reference));
+                    de_cpu.push(delta_e_2000(cpu, reference));
+                }
+            }
+            let added_p99 = percentile(de_gpu, 99.0) - percentile(de_cpu, 99.0);
+            println!(
+                "{lighting:?} m={m} rgba32ui-h8: max |GPU - CPU(half)| = {worst_rgb:e}, \
+                 added dE00 p99 = {added_p99:+.5}, row {:?}",
+                row.de00_added_by_gpu
+            );
+            assert!(
+                worst_rgb < 1e-4,
+                "{lighting:?} m = {m}: GPU differs from the half-rounded f64 shading by {worst_rgb}"
+            );
+            assert!(added_p99.abs() <= 0.01, "p99 added {added_p99}");
+            assert!(
+                (row.de00_added_by_gpu[1] - added_p99).abs() < 1e-6,
+                "row p99 added {} vs {added_p99}",
+                row.de00_added_by_gpu[1]
+            );
+        }
+    }
+}
+
+/// RGB and spectral in `rgba32ui-h8` (one texel for RGB, 8 layers for 61 samples): the images
+/// equal the shading of the half-rounded values.
+#[test]
+fn half_float_packing_rgb_and_spectral_rows() {
+    let Some(gpu) = gpu() else { return };
+    let scene = QuadScene::new(W, H, Lighting::Lights(4)).unwrap();
+    let rgb = carriers::rgb(&scene);
+    let (row, image) = bench::render_once(&gpu, &scene, &rgb, Packing::H8, 1).unwrap();
+    assert_eq!((row.layers, row.texture_bytes), (1, u64::from(W * H) * 16));
+    let mut worst: f64 = 0.0;
+    for y in 0..H {
+        for x in 0..W {
+            let albedo = &rgb.materials[scene.texels[(y * W + x) as usize] as usize];
+            let got = image[(y * W + x) as usize];
+            for ch in 0..3 {
+                let want: f64 = rgb
+                    .lights
+                    .iter()
+                    .zip(weights(&scene, x, y))
+                    .map(|(l, w)| w * f64::from(l[0][ch] as f32) * half_rounded(albedo[ch]))
+                    .sum();
+                worst = worst.max((f64::from(got[ch]) - want).abs());
+            }
+        }
+    }
+    println!("rgb rgba32ui-h8: max |GPU - CPU(half)| = {worst:e}");
+    assert!(worst < 1e-4, "RGB half-float image off by {worst}");
+
+    let s = carriers::spectral(&scene).unwrap();
+    let (srow, simage) = bench::render_once(&gpu, &scene, &s, Packing::H8, 1).unwrap();
+    assert_eq!(srow.layers, 8);
+    assert_eq!(srow.texture_bytes, u64::from(W * H) * 8 * 16);
+    let obs = Observer::cie1931_2(&scene.grid);
+    let k = 1.0 / obs.y_bar.iter().sum::<f64>();
+    let mut worst: f64 = 0.0;
+    for y in 0..H {
+        for x in 0..W {
+            let r = &scene.palette[scene.texels[(y * W + x) as usize] as usize];
+            let w = weights(&scene, x, y);
+            let signal: Vec<f64> = (0..scene.grid.len())
+                .map(|i| {
+                    scene
+                        .lights
+                        .iter()
+                        .zip(&w)
+                        .map(|(l, wi)| wi * l.spd[i] * half_rounded(r[i]))
+                        .sum()
+                })
+                .collect();
+            let xyz = obs.integrate(&signal).scale(k);
+            let g = simage[(y * W + x) as usize];
+            let got = RgbSpace::srgb().rgb_to_xyz([g[0], g[1], g[2]].map(f64::from));
+            for (a, b) in [(got.x, xyz.x), (got.y, xyz.y), (got.z, xyz.z)] {
+                worst = worst.max((a - b).abs() / b.abs().max(1e-2));
+            }
+        }
+    }
+    println!("spectral rgba32ui-h8: max relative |XYZ GPU - XYZ(half)| = {worst:e}");
+    assert!(worst < 1e-3, "spectral half-float image off by {worst}");
+}
