@@ -57,12 +57,22 @@ fn bench_gpu_json_shape() {
         // texture bytes = w * h * ceil(values / per_texel) * bytes per texel (RGB: one layer).
         let m = r["m"].as_u64().unwrap();
         let packing = r["packing"].as_str().unwrap();
-        let per_texel: u64 = packing[8..].parse().unwrap();
-        let bpt = if packing.starts_with("rgba32f") {
-            16
+        // `rgba32f-3` .. `rgba16f-4`, or `rgba32ui-h8` (eight half floats in 16 bytes).
+        let (per_texel, bpt): (u64, u64) = if packing == "rgba32ui-h8" {
+            (8, 16)
+        } else if packing.starts_with("rgba32f") {
+            (packing[8..].parse().unwrap(), 16)
         } else {
-            8
+            (packing[8..].parse().unwrap(), 8)
         };
+        // Float rows over the RGB row of their format; half-float rows over the cheapest RGB
+        // texel format in the run (rgba16f here).
+        let want_base = if packing == "rgba32ui-h8" {
+            "rgb rgba16f-3".to_string()
+        } else {
+            format!("rgb {}-3", &packing[..7])
+        };
+        assert_eq!(r["relative_to"], want_base.as_str(), "{r}");
         let layers = if r["representation"] == "rgb" {
             1
         } else {
@@ -75,7 +85,18 @@ fn bench_gpu_json_shape() {
         .filter(|r| r["representation"] == "sharp")
         .map(|r| r["m"].as_u64().unwrap())
         .collect();
-    assert_eq!(ms, [4, 4, 4, 8, 8, 8], "one row per m and default packing");
+    assert_eq!(
+        ms,
+        [4, 4, 4, 4, 8, 8, 8, 8],
+        "one row per m and default packing"
+    );
+    let h8: Vec<&serde_json::Value> = rows
+        .iter()
+        .filter(|r| r["packing"] == "rgba32ui-h8")
+        .collect();
+    // RGB, m = 4, m = 8 (one texel each) and spectral (8 layers) in the half-float packing.
+    let layers: Vec<u64> = h8.iter().map(|r| r["layers"].as_u64().unwrap()).collect();
+    assert_eq!(layers, [1, 1, 1, 8], "{h8:?}");
     let spectral = rows
         .iter()
         .find(|r| r["representation"] == "spectral")
@@ -207,5 +228,110 @@ fn bench_gpu_rejects_bad_input() {
         assert!(!o.status.success(), "{args:?} should fail");
         assert_ne!(o.status.code(), Some(101), "{args:?} panicked");
         assert!(!o.stderr.is_empty());
+    }
+}
+
+#[test]
+fn bench_gpu_cornell_box_half_float_packing() {
+    let o = sharp(&[
+        "bench",
+        "gpu",
+        "--scene",
+        "cornell_box",
+        "--json",
+        "--size",
+        "48x36",
+        "--frames",
+        "1",
+        "--m",
+        "8",
+        "--packing",
+        "rgba32ui-h8",
+        "--light-samples-side",
+        "1",
+        "--shadow-size",
+        "256",
+    ]);
+    if o.status.code() == Some(NO_ADAPTER_EXIT) {
+        println!(
+            "SKIPPED: no GPU adapter: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        return;
+    }
+    assert!(
+        o.status.success(),
+        "sharp bench gpu --scene cornell_box --packing rgba32ui-h8 failed:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
+    let rows = v["rows"].as_array().unwrap();
+    let shape: Vec<(&str, u64, u64)> = rows
+        .iter()
+        .map(|r| {
+            assert_eq!(r["packing"], "rgba32ui-h8", "{r}");
+            // Only the half-float packing in the run: its own RGB row is the baseline.
+            assert_eq!(r["relative_to"], "rgb rgba32ui-h8", "{r}");
+            (
+                r["representation"].as_str().unwrap(),
+                r["m"].as_u64().unwrap(),
+                r["layers"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    // RGB and sharp m = 8 in one texel, 61 samples in eight.
+    assert_eq!(shape, [("rgb", 3, 1), ("sharp", 8, 1), ("spectral", 61, 8)]);
+    for r in rows {
+        let layers = r["layers"].as_u64().unwrap();
+        assert_eq!(r["texture_bytes"].as_u64().unwrap(), 64 * 153 * layers * 16);
+        let added = r["de00_added_by_gpu"].as_array().unwrap();
+        // Half-float texels: the median and p99 change by well under 0.01 dE00.
+        for d in &added[..2] {
+            assert!(d.as_f64().unwrap().abs() < 0.01, "{r}");
+        }
+        assert!(added[2].as_f64().unwrap().is_finite(), "{r}");
+    }
+}
+
+/// With only OpenGL (`WGPU_BACKEND=gl`; on this machine an llvmpipe GL adapter, which cannot
+/// render to rgba32float) the bench either runs or says there is no usable adapter (exit 3):
+/// never a pipeline error.
+#[test]
+fn bench_gpu_on_opengl_only_runs_or_reports_no_usable_adapter() {
+    let o = Command::new(env!("CARGO_BIN_EXE_sharp"))
+        .args([
+            "bench",
+            "gpu",
+            "--json",
+            "--size",
+            "32x24",
+            "--frames",
+            "1",
+            "--m",
+            "4",
+            "--no-spectral",
+            "--packing",
+            "rgba32f-4",
+        ])
+        .env("XDG_RUNTIME_DIR", "/tmp")
+        .env("WGPU_BACKEND", "gl")
+        .output()
+        .expect("run sharp");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    match o.status.code() {
+        Some(NO_ADAPTER_EXIT) => {
+            assert!(
+                stderr.contains("no GPU adapter") || stderr.contains("WGPU_BACKEND"),
+                "{stderr}"
+            );
+            assert!(!stderr.contains("pipeline"), "{stderr}");
+            println!("OpenGL only: {}", stderr.trim());
+        }
+        Some(0) => {
+            let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+            assert_eq!(v["adapter"]["backend"], "Gl");
+            println!("OpenGL adapter usable: {}", v["adapter"]);
+        }
+        other => panic!("exit {other:?} with only OpenGL:\n{stderr}"),
     }
 }

@@ -3,7 +3,9 @@
 /// Errors of the GPU renderer and bench.
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
-    /// No adapter on this machine (no GPU and no software Vulkan such as lavapipe).
+    /// No usable adapter on this machine: none at all (no GPU and no software Vulkan such as
+    /// lavapipe), or only adapters that cannot render the bench's formats (an OpenGL
+    /// llvmpipe cannot render to `rgba32float`).
     #[error(
         "no GPU adapter found ({0}); on Linux without a GPU install Mesa's lavapipe: \
          apt-get install -y mesa-vulkan-drivers libvulkan1"

@@ -41,11 +41,12 @@ pub struct GpuBenchArgs {
     #[arg(long, default_value_t = 20)]
     pub frames: u32,
     /// Packings of the sharp rows: rgba32f-3 (alpha reserved, the seed), rgba32f-4,
-    /// rgba16f-3, rgba16f-4; comma-separated.
+    /// rgba16f-3, rgba16f-4, rgba32ui-h8 (eight half floats per rgba32uint texel: one fetch
+    /// for m <= 8); comma-separated.
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "rgba32f-3,rgba32f-4,rgba16f-4"
+        default_value = "rgba32f-3,rgba32f-4,rgba16f-4,rgba32ui-h8"
     )]
     pub packing: Vec<String>,
     /// Bundles to bench instead of fitting (comma-separated; one row set per bundle; 61
@@ -139,7 +140,9 @@ pub fn run(args: GpuBenchArgs) -> Result<ExitCode> {
         .iter()
         .map(|p| {
             Packing::from_name(p).with_context(|| {
-                format!("--packing {p}: expected rgba32f-3, rgba32f-4, rgba16f-3 or rgba16f-4")
+                format!(
+                    "--packing {p}: expected rgba32f-3, rgba32f-4, rgba16f-3, rgba16f-4 or rgba32ui-h8"
+                )
             })
         })
         .collect::<Result<Vec<_>>>()?;
