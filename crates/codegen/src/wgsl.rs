@@ -253,7 +253,7 @@ pub(crate) fn h8_layers(k: usize) -> usize {
 /// Where field `c<j>` sits in the half-float packing: its layer and the two `u32` channels
 /// (`x`/`y` or `z`/`w`) whose low and high halves are its lanes 0, 1 and 2, 3.
 pub(crate) fn h8_channels(j: usize) -> (usize, &'static str, &'static str) {
-    if j % 2 == 0 {
+    if j.is_multiple_of(2) {
         (j / 2, "x", "y")
     } else {
         (j / 2, "z", "w")
