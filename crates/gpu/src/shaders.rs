@@ -158,10 +158,11 @@ fn rgb_fragment(s: &mut String, packing: Packing, lights: ShaderLights) {
     } else {
         s.push_str(
             "    let uv = pos.xy * scene.inv_size.xy;\n\
-             \x20   var rgb = vec3<f32>(0.0);\n\
+             \x20   var irradiance = vec3<f32>(0.0);\n\
              \x20   for (var i = 0u; i < N_LIGHTS; i++) {\n\
-             \x20       rgb += scene.lights[i].xyz * albedo * light_weight(i, uv);\n\
-             \x20   }\n",
+             \x20       irradiance += scene.lights[i].xyz * light_weight(i, uv);\n\
+             \x20   }\n\
+             \x20   let rgb = irradiance * albedo;\n",
         );
     }
     s.push_str("    return vec4<f32>(rgb, 1.0);\n}\n");
@@ -213,8 +214,9 @@ pub(crate) fn sharp_load_material(s: &mut String, m: usize, packing: Packing) {
     );
 }
 
-/// The sharp fragment shader: the material's coefficients times each light, weighted, summed,
-/// to RGB.
+/// The sharp fragment shader: the lights weighted and summed (the irradiance's coefficients),
+/// times the material's coefficients, to RGB (the sum over lights of weight x light x
+/// material, with one product per pixel; every representation is shaded in this order).
 fn sharp_fragment(s: &mut String, m: usize, packing: Packing, lights: ShaderLights) {
     sharp_load_material(s, m, packing);
     s.push_str(FS_HEAD);
@@ -224,10 +226,11 @@ fn sharp_fragment(s: &mut String, m: usize, packing: Packing, lights: ShaderLigh
     } else {
         s.push_str(
             "    let uv = pos.xy * scene.inv_size.xy;\n\
-             \x20   var c = sharp_scale(sharp_mul(scene.lights[0], material), light_weight(0u, uv));\n\
+             \x20   var irradiance = sharp_scale(scene.lights[0], light_weight(0u, uv));\n\
              \x20   for (var i = 1u; i < N_LIGHTS; i++) {\n\
-             \x20       c = sharp_add(c, sharp_scale(sharp_mul(scene.lights[i], material), light_weight(i, uv)));\n\
-             \x20   }\n",
+             \x20       irradiance = sharp_add(irradiance, sharp_scale(scene.lights[i], light_weight(i, uv)));\n\
+             \x20   }\n\
+             \x20   let c = sharp_mul(irradiance, material);\n",
         );
     }
     s.push_str("    return vec4<f32>(sharp_to_rgb(c), 1.0);\n}\n");
@@ -264,8 +267,11 @@ fn spectral_fragment(s: &mut String, packing: Packing, lights: ShaderLights) {
              \x20   for (var i = 0u; i < N_LIGHTS; i++) {{\n\
              \x20       let w = light_weight(i, uv);\n\
              \x20       for (var j = 0; j < {SPECTRAL_VEC4}; j++) {{\n\
-             \x20           acc[j] += scene.lights[i].s[j] * r[j] * w;\n\
+             \x20           acc[j] += scene.lights[i].s[j] * w;\n\
              \x20       }}\n\
+             \x20   }}\n\
+             \x20   for (var j = 0; j < {SPECTRAL_VEC4}; j++) {{\n\
+             \x20       acc[j] *= r[j];\n\
              \x20   }}"
         );
     }
