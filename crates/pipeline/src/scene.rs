@@ -123,7 +123,7 @@ pub fn scene_material_weights(loaded: &LoadedScene, materials: &SpectrumSet) -> 
 ///
 /// Measured on the textured Cornell box (`sharp bench render
 /// config/scenes/cornell_box_textured.toml --light a --m 6,7,8,9 --spp 8 --size 256x256`, dE00
-/// against spectral on the same paths, Lab adapted to D65): render p99 1.20, 0.49, 0.30, 0.29
+/// against spectral on the same paths, Lab adapted to D65): render p99 1.17, 0.48, 0.29, 0.29
 /// at m = 6..9 under A.
 pub fn scene_request(loaded: &LoadedScene, m: MChoice) -> FitRequest {
     let (lights, materials) = scene_sets(loaded);
