@@ -111,8 +111,11 @@ pub enum FitObjective {
     /// Jacobian of XYZ -> CIELAB at its target colour times the observer (and CIE94-style
     /// chroma/hue weights), so dark and saturated colours count as the eye judges them.
     /// Per-signal weights break the exact reduction: this is a direct objective over every
-    /// one-bounce signal and a seeded sample of second-bounce pairs, refined from the
-    /// spectral (nested) fit at the same m. See [`crate::sharpen::perceptual`].
+    /// one-bounce signal and a seeded sample of second-bounce pairs, walked up m beside the
+    /// spectral chain (each m refined from the spectral fit and from the previous m's
+    /// perceptual fit embedded, plus a tail-aware candidate, [`crate::sharpen::tail`]); a
+    /// [`CandidateScorer`] or the path check chooses the transform. See
+    /// [`crate::sharpen::perceptual`].
     Perceptual,
 }
 

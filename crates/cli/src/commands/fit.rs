@@ -63,7 +63,9 @@ pub struct Args {
     #[arg(long)]
     pub two_bounce_weight: Option<f64>,
     /// What the fit minimises: spectral (relative spectral energy) or perceptual (linearised
-    /// CIEDE2000 in the evaluation's Lab, refined from the spectral fit) [default: spectral].
+    /// CIEDE2000 in the evaluation's Lab, nested in m, with a tail-aware candidate)
+    /// [default: perceptual with --scene (candidates chosen by a preview render of the scene),
+    /// else spectral].
     #[arg(long)]
     pub objective: Option<String>,
     /// Wavelength grid start:end:step in nm [default: 400:700:5].
