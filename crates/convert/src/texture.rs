@@ -556,9 +556,19 @@ pub fn encode_coefficient_exr(image: &CoefficientImage) -> Result<Vec<u8>, Strin
             AnyChannel::new(format!("sharp.{j}").as_str(), FlatSamples::F32(values))
         })
         .collect();
+    encode_layer(image, LayerAttributes::named("sharp"), channels)
+}
+
+/// One OpenEXR layer of `image`'s size with `attributes` and `channels` (sorted by name, as
+/// EXR stores them), ZIP compression, encoded in memory: what every coefficient layout writes.
+fn encode_layer(
+    image: &CoefficientImage,
+    attributes: LayerAttributes,
+    channels: Vec<AnyChannel<FlatSamples>>,
+) -> Result<Vec<u8>, String> {
     let layer = Layer::new(
         (image.width, image.height),
-        LayerAttributes::named("sharp"),
+        attributes,
         Encoding::SMALL_LOSSLESS,
         AnyChannels::sort(SmallVec::from_vec(channels)),
     );
@@ -675,18 +685,7 @@ pub fn encode_h8_exr(image: &CoefficientImage) -> Result<Vec<u8>, String> {
             H8_LAYOUT_NAME,
         )),
     );
-    let layer = Layer::new(
-        (image.width, image.height),
-        attributes,
-        Encoding::SMALL_LOSSLESS,
-        AnyChannels::sort(SmallVec::from_vec(channels)),
-    );
-    let mut buf = std::io::Cursor::new(Vec::new());
-    Image::from_layer(layer)
-        .write()
-        .to_buffered(&mut buf)
-        .map_err(|e| format!("cannot encode OpenEXR: {e}"))?;
-    Ok(buf.into_inner())
+    encode_layer(image, attributes, channels)
 }
 
 /// Encodes a coefficient image packed as the shaders read it ([`TextureLayout::Rgba`]): one
@@ -714,16 +713,5 @@ pub fn encode_packed_exr(image: &CoefficientImage) -> Result<Vec<u8>, String> {
         exr::prelude::Text::new_or_panic("sharpCoefficientCount"),
         exr::meta::attribute::AttributeValue::I32(image.m as i32),
     );
-    let layer = Layer::new(
-        (image.width, image.height),
-        attributes,
-        Encoding::SMALL_LOSSLESS,
-        AnyChannels::sort(SmallVec::from_vec(channels)),
-    );
-    let mut buf = std::io::Cursor::new(Vec::new());
-    Image::from_layer(layer)
-        .write()
-        .to_buffered(&mut buf)
-        .map_err(|e| format!("cannot encode OpenEXR: {e}"))?;
-    Ok(buf.into_inner())
+    encode_layer(image, attributes, channels)
 }
