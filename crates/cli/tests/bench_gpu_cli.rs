@@ -50,6 +50,18 @@ fn bench_gpu_json_shape() {
             assert!(r[k].is_number(), "row key {k}: {r}");
         }
         assert!(r["packing"].is_string());
+        // Every timed frame is reported, and the row's time is their median.
+        let frames: Vec<f64> = r["frame_ms"]
+            .as_array()
+            .unwrap_or_else(|| panic!("frame_ms: {r}"))
+            .iter()
+            .map(|f| f.as_f64().unwrap())
+            .collect();
+        assert_eq!(frames.len(), 3, "{r}");
+        assert!(frames.iter().all(|f| f.is_finite() && *f > 0.0), "{r}");
+        let mut sorted = frames.clone();
+        sorted.sort_by(f64::total_cmp);
+        assert_eq!(r["ms_per_frame"].as_f64().unwrap(), sorted[1], "{r}");
         for k in ["median", "p99", "max"] {
             let d = r["de00"][k].as_f64().unwrap();
             assert!(d.is_finite() && d >= 0.0, "{r}");

@@ -57,6 +57,13 @@ pub struct Row {
     pub ms_per_frame: f64,
     /// Median wall milliseconds per frame (submit to idle).
     pub wall_ms_per_frame: f64,
+    /// Every timed frame's milliseconds, in the order rendered (the source of
+    /// `ms_per_frame`; frame k of every row was rendered in the same round).
+    pub frame_ms: Vec<f64>,
+    /// Every timed frame's wall milliseconds (replaces `frame_ms` when the table falls back
+    /// to wall time).
+    #[serde(skip)]
+    pub wall_frame_ms: Vec<f64>,
     /// `ms_per_frame` over the RGB row named by `relative_to`.
     pub relative_cost: f64,
     /// The row `relative_cost` divides by, as `rgb <packing>`: the RGB row with the same
@@ -301,6 +308,8 @@ pub(crate) fn measured_row(
         texture_bytes: bytes,
         ms_per_frame: times.median_ms(),
         wall_ms_per_frame: median(&times.wall_ms),
+        frame_ms: times.ms.clone(),
+        wall_frame_ms: times.wall_ms.clone(),
         relative_cost: 0.0,
         relative_to: String::new(),
         de00,
@@ -434,6 +443,7 @@ pub(crate) fn finish_rows(rows: &mut [Row], sources: &[TimingSource]) -> TimingS
     } else {
         for r in rows.iter_mut() {
             r.ms_per_frame = r.wall_ms_per_frame;
+            r.frame_ms = r.wall_frame_ms.clone();
         }
         TimingSource::Wall
     };
