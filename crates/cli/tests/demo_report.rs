@@ -124,6 +124,18 @@ fn quick_demo_report_renders_in_headless_chromium() {
                         && kinds.contains(&"sharp")
                         && kinds.contains(&"spectral")
                 );
+                // The bench's default packings, the half-float ones over RGB in rgba16f.
+                for packing in ["rgba32f-3", "rgba32f-4", "rgba16f-4", "rgba32ui-h8"] {
+                    let row = r["rows"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .find(|row| row["representation"] == "sharp" && row["packing"] == packing)
+                        .unwrap_or_else(|| panic!("no sharp {packing} row in the GPU section"));
+                    if packing == "rgba32ui-h8" {
+                        assert_eq!(row["relative_to"], "rgb rgba16f-3", "{row}");
+                    }
+                }
             }
             assert!(html.contains("GPU: the seed's textured quad"));
             assert!(html.contains(&r_name(&runs[0])));

@@ -148,6 +148,16 @@ impl Packing {
         Packing::H8,
     ];
 
+    /// The packings `sharp bench gpu` and the demo's GPU section run unless told otherwise:
+    /// the seed's layout (alpha reserved), four floats per texel, four halves per texel (so
+    /// half-float rows have RGB in rgba16f to compare with), eight halves per texel.
+    pub const DEFAULT: [Packing; 4] = [
+        Packing::ALL[0],
+        Packing::ALL[1],
+        Packing::ALL[3],
+        Packing::H8,
+    ];
+
     /// Parses `rgba32f-3`, `rgba16f-4`, `rgba32ui-h8`, ...
     pub fn from_name(name: &str) -> Option<Packing> {
         Packing::ALL

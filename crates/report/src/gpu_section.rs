@@ -8,7 +8,7 @@
 use crate::DemoError;
 use serde::{Deserialize, Serialize};
 use sharp_gpu::bench::{BenchOptions, NamedBundle, run_quad};
-use sharp_gpu::{Gpu, GpuError, Lighting, Packing, QuadScene, TexelFormat, bases};
+use sharp_gpu::{Gpu, GpuError, Lighting, Packing, QuadScene, bases};
 
 /// What the section runs.
 #[derive(Clone, Debug)]
@@ -78,16 +78,7 @@ pub fn gpu_section(plan: &GpuPlan) -> Result<GpuSection, DemoError> {
             height: h,
             frames: plan.frames,
             lighting,
-            packings: vec![
-                Packing {
-                    format: TexelFormat::Rgba32f,
-                    per_texel: 3,
-                },
-                Packing {
-                    format: TexelFormat::Rgba32f,
-                    per_texel: 4,
-                },
-            ],
+            packings: Packing::DEFAULT.to_vec(),
             spectral: true,
         };
         let report = run_quad(
@@ -104,15 +95,15 @@ pub fn gpu_section(plan: &GpuPlan) -> Result<GpuSection, DemoError> {
     Ok(GpuSection {
         status: "ok".into(),
         message: format!(
-            "the quad bench of sharp bench gpu at {w}x{h}, {} frames, m = {}, packings \
-             rgba32f-3 and rgba32f-4, ambient and 4 lights (bases fitted for the 4 lights), \
-             on {} ({})",
+            "the quad bench of sharp bench gpu at {w}x{h}, {} frames, m = {}, packings {}, \
+             ambient and 4 lights (bases fitted for the 4 lights), on {} ({})",
             plan.frames,
             plan.m
                 .iter()
                 .map(|m| m.to_string())
                 .collect::<Vec<_>>()
                 .join(","),
+            Packing::DEFAULT.map(|p| p.to_string()).join(", "),
             gpu.adapter.name,
             gpu.adapter.backend
         ),

@@ -13,6 +13,9 @@ use std::process::ExitCode;
 /// Exit status when no adapter exists (tests treat it as a skip).
 pub const NO_ADAPTER_EXIT: u8 = 3;
 
+/// `--packing`'s default: [`Packing::DEFAULT`] by name.
+const DEFAULT_PACKINGS: &str = "rgba32f-3,rgba32f-4,rgba16f-4,rgba32ui-h8";
+
 /// Arguments of `sharp bench gpu`.
 #[derive(clap::Args, Debug)]
 pub struct GpuBenchArgs {
@@ -46,7 +49,7 @@ pub struct GpuBenchArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "rgba32f-3,rgba32f-4,rgba16f-4,rgba32ui-h8"
+        default_value = DEFAULT_PACKINGS
     )]
     pub packing: Vec<String>,
     /// Bundles to bench instead of fitting (comma-separated; one row set per bundle; 61
@@ -245,5 +248,14 @@ mod tests {
         assert_eq!(parse_ms("4,8").unwrap(), [4, 8]);
         assert!(parse_ms("0,4").is_err());
         assert!(parse_ms("5..3").is_err());
+    }
+
+    #[test]
+    fn default_packings_are_the_library_default() {
+        let parsed: Vec<Packing> = DEFAULT_PACKINGS
+            .split(',')
+            .map(|p| Packing::from_name(p).unwrap())
+            .collect();
+        assert_eq!(parsed, Packing::DEFAULT);
     }
 }
