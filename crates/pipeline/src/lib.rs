@@ -45,4 +45,4 @@ pub mod scene;
 pub use error::PipelineError;
 pub use preview::PreviewScorer;
 pub use request::{FitRequest, MAX_M, MChoice};
-pub use run::{FitRun, FitStage, run_fit, run_fit_scored};
+pub use run::{FitRun, FitSeries, FitStage, run_fit, run_fit_scored};

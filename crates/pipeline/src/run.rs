@@ -7,7 +7,9 @@ use crate::request::{FitRequest, MAX_M, MChoice};
 use sharp_basis::auto_m::{AutoMOptions, auto_m};
 use sharp_basis::evaluate::{Baseline, evaluate};
 use sharp_basis::pairs::two_bounce_pairs;
-use sharp_basis::{CandidateScorer, FitOptions, FitOutcome, Solver, fit_basis, fit_basis_scored};
+use sharp_basis::{
+    CandidateScorer, FitOptions, FitOutcome, NestedFitter, Solver, fit_basis, fit_basis_scored,
+};
 use sharp_bundle::{Bundle, BundleOptions};
 use sharp_model::FitReport;
 use sharp_spectra::check_light;
@@ -134,6 +136,66 @@ pub fn run_fit_scored(
     progress: &mut dyn FnMut(FitStage),
     scorer: Option<&dyn CandidateScorer>,
 ) -> Result<FitRun, PipelineError> {
+    run_fit_with(req, progress, scorer, None)
+}
+
+/// The solver options a request fits with: its own, measuring in the evaluation's Lab (the
+/// perceptual objective minimises what is judged).
+fn fit_options(req: &FitRequest) -> FitOptions {
+    FitOptions {
+        lab_reference: req.eval.lab_reference,
+        ..req.fit.clone()
+    }
+}
+
+/// Fits of one request at several fixed m (e.g. m = 3..9 for a table) sharing one
+/// [`NestedFitter`]: its data preparation, and each m's nested fit and perceptual chain as the
+/// next one's start, so fitting m = 3..9 costs about what fitting m = 9 alone does. Each fit
+/// is what [`run_fit_scored`] returns for the request at that m.
+pub struct FitSeries {
+    req: FitRequest,
+    fitter: NestedFitter,
+}
+
+impl FitSeries {
+    /// Prepares fits of `req` (its `m` is ignored) at up to `m_max` coefficients.
+    pub fn new(req: &FitRequest, m_max: usize) -> Result<FitSeries, PipelineError> {
+        let mut req = req.clone();
+        req.m = MChoice::Fixed(m_max);
+        validate(&req)?;
+        let fitter = NestedFitter::new(&req.lights, &req.materials, m_max, &fit_options(&req))
+            .map_err(|source| PipelineError::Fit { m: m_max, source })?;
+        Ok(FitSeries { req, fitter })
+    }
+
+    /// The request's fit at `m` (at most the series' `m_max`); calls with increasing m reuse
+    /// the earlier ones' work. One series is scored one way: a different scorer restarts the
+    /// chain.
+    pub fn run(
+        &mut self,
+        m: usize,
+        progress: &mut dyn FnMut(FitStage),
+        scorer: Option<&dyn CandidateScorer>,
+    ) -> Result<FitRun, PipelineError> {
+        if m == 0 || m > self.fitter.m_max() {
+            return Err(PipelineError::Invalid(format!(
+                "m = {m} is outside this fit series' 1..={}",
+                self.fitter.m_max()
+            )));
+        }
+        self.req.m = MChoice::Fixed(m);
+        run_fit_with(&self.req, progress, scorer, Some(&mut self.fitter))
+    }
+}
+
+/// [`run_fit_scored`], fitting a fixed m with `fitter` when given (built by
+/// [`FitSeries::new`] from this request) instead of a fresh one.
+fn run_fit_with(
+    req: &FitRequest,
+    progress: &mut dyn FnMut(FitStage),
+    scorer: Option<&dyn CandidateScorer>,
+    fitter: Option<&mut NestedFitter>,
+) -> Result<FitRun, PipelineError> {
     validate(req)?;
     let started = Instant::now();
     let (lights, materials) = (&req.lights, &req.materials);
@@ -150,12 +212,7 @@ pub fn run_fit_scored(
     };
     let mut eval = req.eval.clone();
     eval.explicit_pairs = Some(pairs.clone());
-    // The perceptual objective measures in the evaluation's Lab: the fit minimises what is
-    // judged.
-    let fit_opts = FitOptions {
-        lab_reference: req.eval.lab_reference,
-        ..req.fit.clone()
-    };
+    let fit_opts = fit_options(req);
 
     let (outcome, auto_report) = match req.m {
         MChoice::Fixed(m) => {
@@ -163,8 +220,11 @@ pub fn run_fit_scored(
                 m,
                 solver: req.fit.solver.name(),
             });
-            let outcome = fit_basis_scored(lights, materials, m, &fit_opts, scorer)
-                .map_err(|source| PipelineError::Fit { m, source })?;
+            let outcome = match fitter {
+                Some(f) => f.fit_scored(m, scorer),
+                None => fit_basis_scored(lights, materials, m, &fit_opts, scorer),
+            }
+            .map_err(|source| PipelineError::Fit { m, source })?;
             (outcome, None)
         }
         MChoice::Auto {

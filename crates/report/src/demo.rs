@@ -5,7 +5,7 @@
 
 use crate::compare::{d65_adapted_de_map, reference_white};
 use crate::de_map::{de_map_png, nice_scale};
-use crate::fit_scene::fit_scene;
+use crate::fit_scene::SceneFits;
 use crate::gpu_section::{GpuPlan, gpu_section};
 use crate::model::{DemoReport, HELD_OUT_SET, LightSection, Row};
 use crate::plot_basis::BasisPanel;
@@ -227,9 +227,17 @@ pub fn run_demo(
                     .iter()
                     .map(|&m| ("drew-finlayson", m, Solver::DrewFinlayson)),
             );
+        let m_max = plan
+            .sharp_m
+            .iter()
+            .chain(&plan.drew_finlayson_m)
+            .copied()
+            .max()
+            .unwrap_or(1);
+        let mut scene_fits = SceneFits::new(&loaded, &observer, plan.two_bounce_pairs, m_max)?;
         for (representation, m, solver) in fits {
             bar.message(format!("{label}: fitting {representation} m = {m}"));
-            let fit = fit_scene(&loaded, &observer, m, solver, plan.two_bounce_pairs)?;
+            let fit = scene_fits.fit(m, solver)?;
             let file = format!(
                 "bundles/{light}_{}{m}.sharp",
                 if solver == Solver::Reduced {
