@@ -1,7 +1,7 @@
 //! `sharp bench render`: every carrier on the same paths in one process, timed, with the
 //! dE00 of each against the spectral render.
 
-use crate::commands::render::{Common, basis_for, light_xyz, prepare, settings};
+use crate::commands::render::{Common, bases_for, light_xyz, prepare, settings};
 use crate::output::{warn, write_atomic};
 use anyhow::{Context, Result};
 use sharp_colour::RgbSpace;
@@ -51,8 +51,7 @@ pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
         choice: CarrierChoice::Rgb,
         inputs: carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, None)?,
     }];
-    for &m in &ms {
-        let basis = basis_for(&p, m)?;
+    for (&m, basis) in ms.iter().zip(bases_for(&p, &ms)?) {
         cases.push(BenchCase {
             choice: CarrierChoice::Sharp(m),
             inputs: carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, Some(&basis))?,

@@ -10,7 +10,7 @@ use sharp_bundle::Bundle;
 use sharp_colour::{Observer, RgbSpace};
 use sharp_model::{SharpBasis, error_stats_of_present};
 use sharp_pipeline::scene::{coverage_warnings, scene_request};
-use sharp_pipeline::{MChoice, PreviewScorer, run_fit_scored};
+use sharp_pipeline::{FitSeries, MChoice, PreviewScorer};
 use sharp_report::compare::render_de_map;
 use sharp_report::de_map::{de_map_png, nice_scale};
 use sharp_spectra::Grid;
@@ -197,32 +197,65 @@ pub(crate) fn prepare(c: &Common) -> Result<Prepared> {
     })
 }
 
-pub(crate) fn basis_for(p: &Prepared, m: usize) -> Result<SharpBasis> {
-    match &p.bundle {
-        Some(b) if b.m() == m => Ok(b.basis().clone()),
-        Some(b) => bail!(
-            "the bundle has m = {}, not {m}; fit one with `sharp fit --m {m}` or drop --m",
-            b.m()
-        ),
-        None => {
-            eprintln!(
-                "note: no --bundle given: fitting a sharp basis (m = {m}) for the scene's light and materials in process"
-            );
-            let mut req = scene_request(&p.loaded, MChoice::Fixed(m));
-            req.fit.objective = p.objective;
-            req.eval.lab_reference = LabReference::D65Adapted;
-            // Only the basis is used: skip the baselines and the two-bounce evaluation.
-            req.drew_finlayson_baseline = false;
-            req.eval.baselines.clear();
-            req.eval.two_bounce_pairs = 0;
-            let preview = match req.fit.objective {
-                FitObjective::Perceptual => Some(PreviewScorer::new(&p.loaded, &req.observer)?),
-                FitObjective::Spectral => None,
-            };
-            let scorer = preview.as_ref().map(|s| s as &dyn CandidateScorer);
-            Ok(run_fit_scored(&req, &mut |_| {}, scorer)?.outcome.basis)
-        }
+/// The sharp basis of each m in `ms` (in that order): the bundle's when one was given (its m
+/// must be each of them), else fitted in process for the scene's light and materials, every m
+/// from one nested fit ([`FitSeries`]: the same bases as separate fits, for about the cost of
+/// the largest m alone).
+pub(crate) fn bases_for(p: &Prepared, ms: &[usize]) -> Result<Vec<SharpBasis>> {
+    if let Some(b) = &p.bundle {
+        return ms
+            .iter()
+            .map(|&m| {
+                if b.m() == m {
+                    Ok(b.basis().clone())
+                } else {
+                    bail!(
+                        "the bundle has m = {}, not {m}; fit one with `sharp fit --m {m}` or drop --m",
+                        b.m()
+                    )
+                }
+            })
+            .collect();
     }
+    let Some(&m_max) = ms.iter().max() else {
+        return Ok(Vec::new());
+    };
+    let list = ms
+        .iter()
+        .map(|m| m.to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    eprintln!(
+        "note: no --bundle given: fitting sharp bases (m = {list}) for the scene's light and materials in process"
+    );
+    let mut req = scene_request(&p.loaded, MChoice::Fixed(m_max));
+    req.fit.objective = p.objective;
+    req.eval.lab_reference = LabReference::D65Adapted;
+    // Only the basis is used: skip the baselines and the two-bounce evaluation.
+    req.drew_finlayson_baseline = false;
+    req.eval.baselines.clear();
+    req.eval.two_bounce_pairs = 0;
+    let preview = match req.fit.objective {
+        FitObjective::Perceptual => Some(PreviewScorer::new(&p.loaded, &req.observer)?),
+        FitObjective::Spectral => None,
+    };
+    let scorer = preview.as_ref().map(|s| s as &dyn CandidateScorer);
+    let mut series = FitSeries::new(&req, m_max)?;
+    // Increasing m reuses the smaller fits; the bases go back in the order asked for.
+    let mut order: Vec<usize> = ms.to_vec();
+    order.sort_unstable();
+    order.dedup();
+    let mut fitted = Vec::with_capacity(order.len());
+    for &m in &order {
+        fitted.push((m, series.run(m, &mut |_| {}, scorer)?.outcome.basis));
+    }
+    Ok(ms
+        .iter()
+        .map(|m| {
+            let (_, basis) = fitted.iter().find(|(k, _)| k == m).expect("every m fitted");
+            basis.clone()
+        })
+        .collect())
 }
 
 pub(crate) fn settings(c: &Common, progress: bool) -> RenderSettings {
@@ -282,7 +315,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
     };
     let basis = match choice {
-        CarrierChoice::Sharp(m) => Some(basis_for(&p, m)?),
+        CarrierChoice::Sharp(m) => bases_for(&p, &[m])?.pop(),
         _ => None,
     };
     let inputs = carrier_inputs(&p.loaded, &p.grid, &p.observer, &p.space, basis.as_ref())?;
