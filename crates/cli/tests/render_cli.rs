@@ -111,6 +111,42 @@ fn bench_json_has_the_agreed_shape() {
     assert_eq!(carriers[3]["de00"]["max"], 0.0);
 }
 
+/// The m list is fitted as one series (smallest m first) and reported in the order asked
+/// for, each carrier with its own m's basis; a bad m is refused before any fit.
+#[test]
+fn bench_m_list_keeps_its_order_and_refuses_a_bad_m() {
+    let sc = scene("cornell_box.toml");
+    let run = |m: &str| -> serde_json::Value {
+        let stdout = ok(&sharp(&[
+            "bench", "render", &sc, "--spp", "1", "--size", "16x16", "--m", m, "--json",
+        ]));
+        serde_json::from_str(&stdout).unwrap()
+    };
+    let sharp_rows = |v: &serde_json::Value| -> Vec<(u64, f64)> {
+        v["carriers"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|c| c["carrier"] == "sharp")
+            .map(|c| (c["m"].as_u64().unwrap(), c["de00"]["p99"].as_f64().unwrap()))
+            .collect()
+    };
+    let up = sharp_rows(&run("4,6"));
+    let down = sharp_rows(&run("6,4"));
+    assert_eq!(up.iter().map(|r| r.0).collect::<Vec<_>>(), [4, 6]);
+    assert_eq!(down, [up[1], up[0]]);
+    let o = sharp(&[
+        "bench", "render", &sc, "--spp", "1", "--size", "16x16", "--m", "0,4",
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--m = 0 is outside 1..="), "{err}");
+    assert!(
+        !err.contains("fitting sharp bases"),
+        "refused after starting: {err}"
+    );
+}
+
 #[test]
 fn render_with_a_fitted_bundle_and_coverage_warning() {
     let dir = tempfile::tempdir().unwrap();

@@ -9,6 +9,7 @@ use sharp_basis::fit::FitObjective;
 use sharp_bundle::Bundle;
 use sharp_colour::{Observer, RgbSpace};
 use sharp_model::{SharpBasis, error_stats_of_present};
+use sharp_pipeline::run::check_m;
 use sharp_pipeline::scene::{coverage_warnings, scene_request};
 use sharp_pipeline::{FitSeries, MChoice, PreviewScorer};
 use sharp_report::compare::render_de_map;
@@ -216,6 +217,9 @@ pub(crate) fn bases_for(p: &Prepared, ms: &[usize]) -> Result<Vec<SharpBasis>> {
                 }
             })
             .collect();
+    }
+    for &m in ms {
+        check_m(m, p.grid.len(), "--m")?;
     }
     let Some(&m_max) = ms.iter().max() else {
         return Ok(Vec::new());
