@@ -227,13 +227,8 @@ pub fn run_demo(
                     .iter()
                     .map(|&m| ("drew-finlayson", m, Solver::DrewFinlayson)),
             );
-        let m_max = plan
-            .sharp_m
-            .iter()
-            .chain(&plan.drew_finlayson_m)
-            .copied()
-            .max()
-            .unwrap_or(1);
+        // Only the reduced fits share the series; Drew-Finlayson fits are fitted on their own.
+        let m_max = plan.sharp_m.iter().copied().max().unwrap_or(1);
         let mut scene_fits = SceneFits::new(&loaded, &observer, plan.two_bounce_pairs, m_max)?;
         for (representation, m, solver) in fits {
             bar.message(format!("{label}: fitting {representation} m = {m}"));

@@ -24,9 +24,9 @@ pub struct SceneFits<'a> {
 }
 
 impl<'a> SceneFits<'a> {
-    /// Prepares fits of the scene's light and materials up to `m_max` coefficients, each
-    /// evaluated on `pairs` two-bounce pairs (Lab after Bradford adaptation to D65, the RGB
-    /// and PCA baselines).
+    /// Prepares fits of the scene's light and materials (reduced fits up to `m_max`
+    /// coefficients), each evaluated on `pairs` two-bounce pairs (Lab after Bradford
+    /// adaptation to D65, the RGB and PCA baselines).
     pub fn new(
         loaded: &'a LoadedScene,
         observer: &Observer,
@@ -62,8 +62,8 @@ impl<'a> SceneFits<'a> {
         })
     }
 
-    /// Fits `m` coefficients (at most the `m_max` given to [`SceneFits::new`]) with `solver`
-    /// and builds its bundle.
+    /// Fits `m` coefficients with `solver` and builds its bundle (reduced fits: m at most the
+    /// `m_max` given to [`SceneFits::new`]).
     pub fn fit(&mut self, m: usize, solver: Solver) -> Result<FitRun, DemoError> {
         let what = |e: sharp_pipeline::PipelineError| {
             DemoError(format!(
@@ -74,10 +74,12 @@ impl<'a> SceneFits<'a> {
         };
         let scorer = self.preview.as_ref().map(|s| s as &dyn CandidateScorer);
         if solver == Solver::Reduced {
-            if self.series.is_none() {
-                self.series = Some(FitSeries::new(&self.req, self.m_max).map_err(what)?);
-            }
-            let series = self.series.as_mut().expect("series just built");
+            let series = match &mut self.series {
+                Some(series) => series,
+                None => self
+                    .series
+                    .insert(FitSeries::new(&self.req, self.m_max).map_err(what)?),
+            };
             return series.run(m, &mut |_| {}, scorer).map_err(what);
         }
         let mut req = self.req.clone();

@@ -22,6 +22,7 @@ use sharp_trace::render::RenderSettings;
 use sharp_trace::scene_file::{LoadOptions, LoadedScene, load_scene};
 use sharp_trace::setup::carrier_inputs;
 use sharp_trace::spectral_exr::{render_spectral_image, write_spectral_exr_to};
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -246,20 +247,11 @@ pub(crate) fn bases_for(p: &Prepared, ms: &[usize]) -> Result<Vec<SharpBasis>> {
     let scorer = preview.as_ref().map(|s| s as &dyn CandidateScorer);
     let mut series = FitSeries::new(&req, m_max)?;
     // Increasing m reuses the smaller fits; the bases go back in the order asked for.
-    let mut order: Vec<usize> = ms.to_vec();
-    order.sort_unstable();
-    order.dedup();
-    let mut fitted = Vec::with_capacity(order.len());
-    for &m in &order {
-        fitted.push((m, series.run(m, &mut |_| {}, scorer)?.outcome.basis));
+    let mut fitted = BTreeMap::new();
+    for m in ms.iter().copied().collect::<BTreeSet<usize>>() {
+        fitted.insert(m, series.run(m, &mut |_| {}, scorer)?.outcome.basis);
     }
-    Ok(ms
-        .iter()
-        .map(|m| {
-            let (_, basis) = fitted.iter().find(|(k, _)| k == m).expect("every m fitted");
-            basis.clone()
-        })
-        .collect())
+    Ok(ms.iter().map(|m| fitted[m].clone()).collect())
 }
 
 pub(crate) fn settings(c: &Common, progress: bool) -> RenderSettings {
