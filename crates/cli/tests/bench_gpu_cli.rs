@@ -68,7 +68,22 @@ fn bench_gpu_json_shape() {
         }
         // texture bytes = w * h * ceil(values / per_texel) * bytes per texel (RGB: one layer).
         let m = r["m"].as_u64().unwrap();
-        let packing = r["packing"].as_str().unwrap();
+        let name = r["packing"].as_str().unwrap();
+        // Storage-buffer rows (spectral only) name their packing `buffer-<packing>`.
+        let packing = match name.strip_prefix("buffer-") {
+            Some(p) => {
+                assert_eq!(
+                    (&r["representation"], &r["storage"]),
+                    (&"spectral".into(), &"buffer".into()),
+                    "{r}"
+                );
+                p
+            }
+            None => {
+                assert_eq!(r["storage"], "texture", "{r}");
+                name
+            }
+        };
         // `rgba32f-3` .. `rgba16f-4`, or `rgba32ui-h8` (eight half floats in 16 bytes).
         let (per_texel, bpt): (u64, u64) = if packing == "rgba32ui-h8" {
             (8, 16)
@@ -109,11 +124,33 @@ fn bench_gpu_json_shape() {
     // RGB, m = 4, m = 8 (one texel each) and spectral (8 layers) in the half-float packing.
     let layers: Vec<u64> = h8.iter().map(|r| r["layers"].as_u64().unwrap()).collect();
     assert_eq!(layers, [1, 1, 1, 8], "{h8:?}");
-    let spectral = rows
+    let spectral: Vec<(&str, u64)> = rows
         .iter()
-        .find(|r| r["representation"] == "spectral")
-        .unwrap();
-    assert_eq!(spectral["m"], 61);
+        .filter(|r| r["representation"] == "spectral")
+        .map(|r| {
+            (
+                r["packing"].as_str().unwrap(),
+                r["layers"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    // Spectral in each texel format's texture, then from storage buffers (32-bit floats and
+    // the half-float packing; there are no 16-bit float storage buffers).
+    assert_eq!(
+        spectral,
+        [
+            ("rgba32f-4", 16),
+            ("rgba16f-4", 16),
+            ("rgba32ui-h8", 8),
+            ("buffer-rgba32f-4", 16),
+            ("buffer-rgba32ui-h8", 8)
+        ]
+    );
+    assert!(
+        rows.iter()
+            .filter(|r| r["representation"] == "spectral")
+            .all(|r| r["m"] == 61)
+    );
 }
 
 #[test]

@@ -4,11 +4,12 @@
 use crate::GpuError;
 use crate::carriers::{self, Carrier};
 use crate::device::{AdapterSummary, Gpu};
-use crate::pipeline::{FramePass, FrameTimes, QuadPass, time_interleaved};
+use crate::pipeline::{FramePass, FrameTimes, MaterialBinding, QuadPass, time_interleaved};
 use crate::reference::{DeStats, Reference, model_stats};
-use crate::representation::{Packing, TexelFormat, texture_bytes};
+use crate::representation::{Packing, Representation, Storage, TexelFormat, texture_bytes};
 use crate::scene::{Lighting, QuadScene, SceneSpectra};
 use crate::shaders::{ShaderLights, quad_module};
+use crate::storage::BufferLayout;
 use crate::textures::{pack_layers, upload};
 use crate::timing::{TimingSource, median};
 use serde::Serialize;
@@ -47,8 +48,14 @@ pub struct Row {
     /// Values per texel: 3 (RGB), m, or 61.
     pub m: usize,
     /// `rgba32f-3` (alpha reserved), `rgba32f-4`, `rgba16f-3`, `rgba16f-4`, `rgba32ui-h8`
-    /// (eight half floats per `rgba32uint` texel).
+    /// (eight half floats per `rgba32uint` texel); `buffer-` before it when the values are in
+    /// storage buffers.
     pub packing: String,
+    /// `texture` or `buffer`: where the material values live.
+    pub storage: Storage,
+    /// The packing's texel format (what `relative_to` is chosen by).
+    #[serde(skip)]
+    pub texel_format: TexelFormat,
     /// Texture layers.
     pub layers: usize,
     /// Bytes of the material texture.
@@ -207,24 +214,55 @@ impl BenchReport {
 /// binding, so the texture is kept alongside) and what its row reports.
 struct Prepared {
     pass: QuadPass,
-    _texture: wgpu::Texture,
-    rep: crate::representation::Representation,
+    // The texture or buffers the pass reads, kept alive while it runs.
+    _texture: Option<wgpu::Texture>,
+    _buffers: Vec<wgpu::Buffer>,
+    rep: Representation,
     packing: Packing,
+    storage: Storage,
     layers: usize,
     bytes: u64,
 }
 
-/// Uploads the texture of `carrier` under `packing` and compiles its pass.
+/// The storage-buffer layout of the spectral rows in `format` on `gpu` (buffers of at most
+/// `cap` bytes, or of the adapter's binding limit), or why there is none.
+fn spectral_buffer_layout(
+    gpu: &Gpu,
+    scene: &QuadScene,
+    format: TexelFormat,
+    cap: Option<u64>,
+) -> Result<BufferLayout, String> {
+    let limits = gpu.device.limits();
+    let max_binding = limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size)
+        .min(cap.unwrap_or(u64::MAX));
+    BufferLayout::new(
+        scene.width,
+        scene.height,
+        Representation::Spectral.layers(Packing::full(format)),
+        format,
+        max_binding,
+    )
+}
+
+/// Uploads the materials of `carrier` under `packing` (a texture, or storage buffers of
+/// `buffer_layout`) and compiles its pass.
 fn prepare(
     gpu: &Gpu,
     scene: &QuadScene,
     carrier: &Carrier,
     packing: Packing,
+    buffer_layout: Option<BufferLayout>,
 ) -> Result<Prepared, GpuError> {
     let rep = carrier.rep;
     let layers = rep.layers(packing);
     let limits = gpu.device.limits();
-    if layers as u32 > limits.max_texture_array_layers
+    let storage = match buffer_layout {
+        None => Storage::Texture,
+        Some(_) => Storage::Buffer,
+    };
+    if storage == Storage::Texture && layers as u32 > limits.max_texture_array_layers
         || scene.width > limits.max_texture_dimension_2d
         || scene.height > limits.max_texture_dimension_2d
     {
@@ -239,36 +277,52 @@ fn prepare(
         bytes,
         texture_bytes(rep, packing, scene.width, scene.height)
     );
-    let (texture, view) = upload(
-        &gpu.device,
-        &gpu.queue,
-        packing.format,
-        scene.width,
-        scene.height,
-        layers,
-        &data,
-    );
-    drop(data);
     let lights = ShaderLights {
         count: scene.lights.len(),
         ambient: scene.lighting == Lighting::Ambient,
     };
-    let wgsl = quad_module(rep, packing, lights, carrier.generated.as_deref());
+    let wgsl = quad_module(
+        rep,
+        packing,
+        lights,
+        carrier.generated.as_deref(),
+        buffer_layout.as_ref(),
+    );
     let uniform = carriers::uniform(scene, carrier);
-    let pass = QuadPass::new(
-        gpu,
-        &wgsl,
-        &view,
-        packing.format.sample_type(),
-        &uniform,
-        scene.width,
-        scene.height,
-    )?;
+    let (pass, texture, buffers) = match buffer_layout {
+        None => {
+            let (texture, view) = upload(
+                &gpu.device,
+                &gpu.queue,
+                packing.format,
+                scene.width,
+                scene.height,
+                layers,
+                &data,
+            );
+            drop(data);
+            let binding = MaterialBinding::Texture {
+                view: &view,
+                sample_type: packing.format.sample_type(),
+            };
+            let pass = QuadPass::new(gpu, &wgsl, binding, &uniform, scene.width, scene.height)?;
+            (pass, Some(texture), Vec::new())
+        }
+        Some(layout) => {
+            let buffers = layout.upload(&gpu.device, &data);
+            drop(data);
+            let binding = MaterialBinding::Buffers(&buffers);
+            let pass = QuadPass::new(gpu, &wgsl, binding, &uniform, scene.width, scene.height)?;
+            (pass, None, buffers)
+        }
+    };
     Ok(Prepared {
         pass,
         _texture: texture,
+        _buffers: buffers,
         rep,
         packing,
+        storage,
         layers,
         bytes,
     })
@@ -285,14 +339,19 @@ fn finish_row(
 ) -> Row {
     let de00 = crate::reference::image_stats(reference, image);
     let cpu = model_stats(scene, reference, &carrier.model);
-    measured_row(&p.rep, p.packing, p.layers, p.bytes, times, de00, cpu)
+    let mut row = measured_row(&p.rep, p.packing, p.layers, p.bytes, times, de00, cpu);
+    if p.storage == Storage::Buffer {
+        row.storage = Storage::Buffer;
+        row.packing = Storage::Buffer.packing_name(p.packing);
+    }
+    row
 }
 
 /// A row from what was measured: the representation and its texture, the frame times, the
 /// read-back image's dE00 and the same shading's f64 dE00 (`relative_cost` is filled in by
-/// [`finish_rows`]). Shared by every scene of the bench.
+/// [`finish_rows`]), with the materials in a texture. Shared by every scene of the bench.
 pub(crate) fn measured_row(
-    rep: &crate::representation::Representation,
+    rep: &Representation,
     packing: Packing,
     layers: usize,
     bytes: u64,
@@ -304,6 +363,8 @@ pub(crate) fn measured_row(
         representation: rep.kind(),
         m: rep.values(),
         packing: packing.to_string(),
+        storage: Storage::Texture,
+        texel_format: packing.format,
         layers,
         texture_bytes: bytes,
         ms_per_frame: times.median_ms(),
@@ -328,7 +389,7 @@ fn run_row(
     packing: Packing,
     frames: u32,
 ) -> Result<(Row, TimingSource, Vec<[f32; 4]>), GpuError> {
-    let p = prepare(gpu, scene, carrier, packing)?;
+    let p = prepare(gpu, scene, carrier, packing, None)?;
     let times = time_interleaved(gpu, &[&p.pass as &dyn FramePass], frames)?.remove(0);
     let image = p.pass.read_back(gpu)?;
     let row = finish_row(scene, reference, carrier, &p, &times, &image);
@@ -351,16 +412,37 @@ pub fn run_quad(
     let scene = QuadScene::new(opts.width, opts.height, opts.lighting)?;
     progress("computing the f64 spectral reference");
     let reference = Reference::new(&scene);
-    let (carriers_list, plan) = plan_rows(&scene, opts, bundles)?;
+    let (carriers_list, texture_plan) = plan_rows(&scene, opts, bundles)?;
+    let mut plan: Vec<(usize, Packing, Option<BufferLayout>)> =
+        texture_plan.iter().map(|&(c, p)| (c, p, None)).collect();
+    // Spectral also from storage buffers (the 32-bit float and half-float packings), so the
+    // table shows which of the two is faster on this adapter.
+    for &(c, p) in &texture_plan {
+        if carriers_list[c].0.rep == Representation::Spectral && p.format != TexelFormat::Rgba16f {
+            match spectral_buffer_layout(gpu, &scene, p.format, None) {
+                Ok(layout) => plan.push((c, p, Some(layout))),
+                Err(why) => progress(&format!(
+                    "no spectral {} row: {why}",
+                    Storage::Buffer.packing_name(p)
+                )),
+            }
+        }
+    }
     let mut prepared = Vec::with_capacity(plan.len());
-    for &(c, p) in &plan {
+    for &(c, p, layout) in &plan {
         let carrier = &carriers_list[c].0;
+        let storage = if layout.is_some() {
+            Storage::Buffer
+        } else {
+            Storage::Texture
+        };
         progress(&format!(
-            "preparing {} {} {p}",
+            "preparing {} {} {}",
             carrier.rep.kind(),
-            carrier.rep.values()
+            carrier.rep.values(),
+            storage.packing_name(p)
         ));
-        prepared.push(prepare(gpu, &scene, carrier, p)?);
+        prepared.push(prepare(gpu, &scene, carrier, p, layout)?);
     }
     progress(&format!(
         "timing {} frames of {} representations, interleaved",
@@ -371,7 +453,7 @@ pub fn run_quad(
     let times = time_interleaved(gpu, &passes, opts.frames)?;
     let mut rows = Vec::new();
     let mut sources = Vec::new();
-    for ((&(c, _), p), t) in plan.iter().zip(&prepared).zip(&times) {
+    for ((&(c, _, _), p), t) in plan.iter().zip(&prepared).zip(&times) {
         let (carrier, basis) = &carriers_list[c];
         let image = p.pass.read_back(gpu)?;
         let mut row = finish_row(&scene, &reference, carrier, p, t, &image);
@@ -447,18 +529,16 @@ pub(crate) fn finish_rows(rows: &mut [Row], sources: &[TimingSource]) -> TimingS
         }
         TimingSource::Wall
     };
-    let format_of = |r: &Row| Packing::from_name(&r.packing).map(|p| p.format);
     let base: Vec<(TexelFormat, String, f64)> = rows
         .iter()
-        .filter(|r| r.representation == "rgb")
-        .filter_map(|r| format_of(r).map(|f| (f, r.packing.clone(), r.ms_per_frame)))
+        .filter(|r| r.representation == "rgb" && r.storage == Storage::Texture)
+        .map(|r| (r.texel_format, r.packing.clone(), r.ms_per_frame))
         .collect();
     let cheapest = base.iter().min_by_key(|(f, _, _)| f.baseline_rank());
     for r in rows.iter_mut() {
-        let baseline = match format_of(r) {
-            Some(TexelFormat::Rgba32uiH8) => cheapest,
-            Some(f) => base.iter().find(|(bf, _, _)| *bf == f),
-            None => None,
+        let baseline = match r.texel_format {
+            TexelFormat::Rgba32uiH8 => cheapest,
+            f => base.iter().find(|(bf, _, _)| *bf == f),
         };
         (r.relative_cost, r.relative_to) = match baseline {
             Some((_, name, ms)) => (
@@ -483,4 +563,33 @@ pub fn render_once(
     let reference = Reference::new(scene);
     let (row, _, image) = run_row(gpu, scene, &reference, carrier, packing, frames)?;
     Ok((row, image))
+}
+
+/// Renders the spectral `carrier` once from storage buffers of at most `max_binding` bytes each
+/// (the adapter's limit when `None`) and returns its row (timed over `frames` frames) and the
+/// read-back image; for tests and tools.
+pub fn render_spectral_from_buffers(
+    gpu: &Gpu,
+    scene: &QuadScene,
+    carrier: &Carrier,
+    packing: Packing,
+    max_binding: Option<u64>,
+    frames: u32,
+) -> Result<(Row, Vec<[f32; 4]>), GpuError> {
+    if carrier.rep != Representation::Spectral {
+        return Err(GpuError::Input(format!(
+            "storage buffers hold spectral materials only, not {}",
+            carrier.rep.kind()
+        )));
+    }
+    let layout =
+        spectral_buffer_layout(gpu, scene, packing.format, max_binding).map_err(GpuError::Input)?;
+    let reference = Reference::new(scene);
+    let p = prepare(gpu, scene, carrier, packing, Some(layout))?;
+    let times = time_interleaved(gpu, &[&p.pass as &dyn FramePass], frames)?.remove(0);
+    let image = p.pass.read_back(gpu)?;
+    Ok((
+        finish_row(scene, &reference, carrier, &p, &times, &image),
+        image,
+    ))
 }

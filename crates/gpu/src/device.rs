@@ -147,11 +147,13 @@ async fn open() -> Result<Gpu, GpuError> {
         .request_device(&wgpu::DeviceDescriptor {
             label: Some("sharp-gpu"),
             required_features,
-            // Large frames with 16 spectral layers need more than the default limits.
+            // Large frames with 16 spectral layers need more than the default limits (in a
+            // texture, or in storage buffers of up to the adapter's binding size).
             required_limits: wgpu::Limits {
                 max_texture_dimension_2d: limits.max_texture_dimension_2d,
                 max_texture_array_layers: limits.max_texture_array_layers,
                 max_buffer_size: limits.max_buffer_size,
+                max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
                 ..wgpu::Limits::default()
             },
             ..Default::default()

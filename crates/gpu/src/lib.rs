@@ -11,6 +11,7 @@
 //! | [`representation`] | RGB / sharp m / spectral, packings, texture bytes |
 //! | [`carriers`] | texture and light values of each representation, its f64 CPU model |
 //! | [`textures`] | packing values into layers, upload |
+//! | [`storage`] | the same layers in storage buffers, split under the binding limit |
 //! | [`shaders`] | the quad's WGSL (appended to the generated sharp module) |
 //! | [`pipeline`] | render pipeline, frames, read-back |
 //! | [`timing`] | timestamp queries, wall time |
@@ -52,12 +53,15 @@ pub mod reference;
 pub mod representation;
 pub mod scene;
 pub mod shaders;
+pub mod storage;
 pub mod textures;
 pub mod timing;
 
 pub use cornell::{BoxOptions, BoxScene};
 pub use device::{AdapterSummary, Gpu};
 pub use error::GpuError;
-pub use representation::{Packing, Representation, SPECTRAL_SAMPLES, TexelFormat, texture_bytes};
+pub use representation::{
+    Packing, Representation, SPECTRAL_SAMPLES, Storage, TexelFormat, texture_bytes,
+};
 pub use scene::{Lighting, QuadScene, SceneSpectra};
 pub use timing::TimingSource;

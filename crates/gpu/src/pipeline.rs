@@ -11,6 +11,20 @@ use wgpu::util::DeviceExt;
 /// Format of the colour target.
 pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
+/// The materials a quad pass reads.
+#[derive(Clone, Copy)]
+pub enum MaterialBinding<'a> {
+    /// An array texture at binding 0, of sample type float (uint for the half-float packing).
+    Texture {
+        /// Its `D2Array` view.
+        view: &'a wgpu::TextureView,
+        /// Its sample type.
+        sample_type: wgpu::TextureSampleType,
+    },
+    /// Read-only storage buffers at bindings 2, 3, ... ([`crate::storage`]).
+    Buffers(&'a [wgpu::Buffer]),
+}
+
 /// A compiled quad pass with its resources.
 pub struct QuadPass {
     pipeline: wgpu::RenderPipeline,
@@ -112,48 +126,61 @@ impl FrameTimes {
 }
 
 impl QuadPass {
-    /// Compiles `wgsl` (entry points `vs_main`, `fs_main`) and binds `materials` (of sample
-    /// type `materials_type`: float, or uint for the half-float packing) and the uniform
-    /// `scene` (f32 words, laid out as the shader's `Scene`).
+    /// Compiles `wgsl` (entry points `vs_main`, `fs_main`) and binds `materials` and the
+    /// uniform `scene` (f32 words, laid out as the shader's `Scene`).
     pub fn new(
         gpu: &Gpu,
         wgsl: &str,
-        materials: &wgpu::TextureView,
-        materials_type: wgpu::TextureSampleType,
+        materials: MaterialBinding<'_>,
         scene: &[f32],
         width: u32,
         height: u32,
     ) -> Result<QuadPass, GpuError> {
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let fragment_entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty,
+            count: None,
+        };
+        let mut layout_entries = vec![fragment_entry(
+            1,
+            wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+        )];
+        match materials {
+            MaterialBinding::Texture { sample_type, .. } => layout_entries.push(fragment_entry(
+                0,
+                wgpu::BindingType::Texture {
+                    sample_type,
+                    view_dimension: wgpu::TextureViewDimension::D2Array,
+                    multisampled: false,
+                },
+            )),
+            MaterialBinding::Buffers(buffers) => {
+                for k in 0..buffers.len() as u32 {
+                    layout_entries.push(fragment_entry(
+                        crate::storage::FIRST_BINDING + k,
+                        wgpu::BindingType::Buffer {
+                            ty: wgpu::BufferBindingType::Storage { read_only: true },
+                            has_dynamic_offset: false,
+                            min_binding_size: None,
+                        },
+                    ));
+                }
+            }
+        }
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("sharp-gpu quad"),
             source: wgpu::ShaderSource::Wgsl(wgsl.into()),
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("quad"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: materials_type,
-                        view_dimension: wgpu::TextureViewDimension::D2Array,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-            ],
+            entries: &layout_entries,
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("quad"),
@@ -190,19 +217,28 @@ impl QuadPass {
             contents: bytemuck::cast_slice(scene),
             usage: wgpu::BufferUsages::UNIFORM,
         });
+        let mut group_entries = vec![wgpu::BindGroupEntry {
+            binding: 1,
+            resource: uniform.as_entire_binding(),
+        }];
+        match materials {
+            MaterialBinding::Texture { view, .. } => group_entries.push(wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(view),
+            }),
+            MaterialBinding::Buffers(buffers) => {
+                for (k, b) in buffers.iter().enumerate() {
+                    group_entries.push(wgpu::BindGroupEntry {
+                        binding: crate::storage::FIRST_BINDING + k as u32,
+                        resource: b.as_entire_binding(),
+                    });
+                }
+            }
+        }
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("quad"),
             layout: &layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(materials),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: uniform.as_entire_binding(),
-                },
-            ],
+            entries: &group_entries,
         });
         let target = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("colour target"),

@@ -180,6 +180,28 @@ impl fmt::Display for Packing {
     }
 }
 
+/// Where a row's material values live: the layers of an array texture, or the same layers
+/// in storage buffers (a layer is a plane of `width * height` elements, row-major; see
+/// [`crate::storage`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Storage {
+    /// A `texture_2d_array`, read with `textureLoad`.
+    Texture,
+    /// `array<vec4<f32>>` (or `array<vec4<u32>>` for the half-float packing) storage buffers.
+    Buffer,
+}
+
+impl Storage {
+    /// The name a row gives `packing` stored this way: `rgba32f-4`, or `buffer-rgba32f-4`.
+    pub fn packing_name(self, packing: Packing) -> String {
+        match self {
+            Storage::Texture => packing.to_string(),
+            Storage::Buffer => format!("buffer-{packing}"),
+        }
+    }
+}
+
 /// What each texel (and each light) carries.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Representation {

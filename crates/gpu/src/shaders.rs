@@ -4,12 +4,14 @@
 //! `sharp_mul`, `sharp_scale`, `sharp_add` and `sharp_to_rgb`; only the texture loads and the
 //! light loop are written here.
 //!
-//! Bindings: `materials` (a `texture_2d_array<f32>`, one layer per texel group) at 0 and the
+//! Bindings: `materials` (a `texture_2d_array<f32>`, one layer per texel group) at 0, or the
+//! storage buffers `materials_k` at 2 + k ([`crate::storage`], spectral only), and the
 //! `Scene` uniform at 1: `inv_size` (1/width, 1/height), the light positions, the lights in the
 //! representation's own type and, for spectral, the 3 x 61 matrix to display RGB as 48 `vec4`s
 //! (row r, samples 4j..4j+3 at index 16 r + j).
 
 use crate::representation::{Packing, Representation, TexelFormat};
+use crate::storage::BufferLayout;
 use std::fmt::Write;
 
 /// Number of `vec4`s of a 61-sample spectrum (64 lanes, the last three zero).
@@ -37,13 +39,16 @@ pub struct ShaderLights {
 }
 
 /// The complete WGSL module for `rep` under `packing`. `sharp_module` is the generated module
-/// (required for [`Representation::Sharp`], ignored otherwise).
+/// (required for [`Representation::Sharp`], ignored otherwise). `buffers` puts the materials
+/// in storage buffers of that layout instead of the array texture (spectral only).
 pub fn quad_module(
     rep: Representation,
     packing: Packing,
     lights: ShaderLights,
     sharp_module: Option<&str>,
+    buffers: Option<&BufferLayout>,
 ) -> String {
+    debug_assert!(buffers.is_none() || rep == Representation::Spectral);
     let mut s = String::new();
     if let (Representation::Sharp { .. }, Some(generated)) = (rep, sharp_module) {
         s.push_str(generated);
@@ -71,12 +76,17 @@ pub fn quad_module(
         let _ = writeln!(s, "    to_rgb: array<vec4<f32>, {}>,", 3 * SPECTRAL_VEC4);
     }
     let _ = writeln!(s, "}}");
-    let _ = writeln!(
-        s,
-        "@group(0) @binding(0) var materials: texture_2d_array<{}>;\n\
-         @group(0) @binding(1) var<uniform> scene: Scene;",
-        packing.format.wgsl_sampled_type()
-    );
+    match buffers {
+        Some(b) => s.push_str(&b.wgsl_declarations()),
+        None => {
+            let _ = writeln!(
+                s,
+                "@group(0) @binding(0) var materials: texture_2d_array<{}>;",
+                packing.format.wgsl_sampled_type()
+            );
+        }
+    }
+    s.push_str("@group(0) @binding(1) var<uniform> scene: Scene;\n");
     s.push_str(VERTEX);
     s.push_str(
         r#"
@@ -90,7 +100,7 @@ fn light_weight(i: u32, uv: vec2<f32>) -> f32 {
     match rep {
         Representation::Rgb => rgb_fragment(&mut s, packing, lights),
         Representation::Sharp { m } => sharp_fragment(&mut s, m, packing, lights),
-        Representation::Spectral => spectral_fragment(&mut s, packing, lights),
+        Representation::Spectral => spectral_fragment(&mut s, packing, lights, buffers),
     }
     s
 }
@@ -236,12 +246,47 @@ fn sharp_fragment(s: &mut String, m: usize, packing: Packing, lights: ShaderLigh
     s.push_str("    return vec4<f32>(sharp_to_rgb(c), 1.0);\n}\n");
 }
 
-fn spectral_fragment(s: &mut String, packing: Packing, lights: ShaderLights) {
-    if packing.format == TexelFormat::Rgba32uiH8 {
-        spectrum_loader(s, packing);
+/// `fn load_spectrum(t: vec2<i32>) -> array<vec4<f32>, 16>` reading the storage buffers of
+/// `layout` (16 float planes, or 8 half-float planes), element `t.y * width + t.x` of each.
+pub(crate) fn spectrum_buffer_loader(s: &mut String, layout: &BufferLayout) {
+    let _ = writeln!(
+        s,
+        "fn load_spectrum(t: vec2<i32>) -> array<vec4<f32>, {SPECTRAL_VEC4}> {{\n\
+         \x20   let i = u32(t.y) * {}u + u32(t.x);\n\
+         \x20   var r: array<vec4<f32>, {SPECTRAL_VEC4}>;",
+        layout.width
+    );
+    for plane in 0..layout.planes {
+        let e = layout.wgsl_element(plane, "i");
+        if layout.format == TexelFormat::Rgba32uiH8 {
+            let _ = writeln!(
+                s,
+                "    let h{plane} = {e};\n\
+                 \x20   r[{}] = vec4<f32>(unpack2x16float(h{plane}.x), unpack2x16float(h{plane}.y));\n\
+                 \x20   r[{}] = vec4<f32>(unpack2x16float(h{plane}.z), unpack2x16float(h{plane}.w));",
+                2 * plane,
+                2 * plane + 1
+            );
+        } else {
+            let _ = writeln!(s, "    r[{plane}] = {e};");
+        }
+    }
+    s.push_str("    return r;\n}\n");
+}
+
+fn spectral_fragment(
+    s: &mut String,
+    packing: Packing,
+    lights: ShaderLights,
+    buffers: Option<&BufferLayout>,
+) {
+    match buffers {
+        Some(b) => spectrum_buffer_loader(s, b),
+        None if packing.format == TexelFormat::Rgba32uiH8 => spectrum_loader(s, packing),
+        None => {}
     }
     s.push_str(FS_HEAD);
-    if packing.format == TexelFormat::Rgba32uiH8 {
+    if buffers.is_some() || packing.format == TexelFormat::Rgba32uiH8 {
         s.push_str("    var r = load_spectrum(t);\n");
     } else {
         let _ = writeln!(

@@ -350,3 +350,38 @@ fn half_float_packing_rgb_and_spectral_rows() {
     println!("spectral rgba32ui-h8: max relative |XYZ GPU - XYZ(half)| = {worst:e}");
     assert!(worst < 1e-3, "spectral half-float image off by {worst}");
 }
+
+/// Spectral from storage buffers, split over several bindings (a binding cap of three planes):
+/// the image equals the one from the array texture, in 32-bit floats and in half floats.
+#[test]
+fn spectral_from_storage_buffers_equals_the_texture_image() {
+    let Some(gpu) = gpu() else { return };
+    let scene = QuadScene::new(W, H, Lighting::Lights(4)).unwrap();
+    let s = carriers::spectral(&scene).unwrap();
+    let f32_4 = Packing::full(TexelFormat::Rgba32f);
+    for packing in [f32_4, Packing::H8] {
+        let (_, texture_image) = bench::render_once(&gpu, &scene, &s, packing, 1).unwrap();
+        let plane = u64::from(W * H) * 16;
+        for cap in [None, Some(3 * plane)] {
+            let (row, image) =
+                bench::render_spectral_from_buffers(&gpu, &scene, &s, packing, cap, 1).unwrap();
+            assert_eq!(row.packing, format!("buffer-{packing}"));
+            assert_eq!(row.storage, sharp_gpu::Storage::Buffer);
+            assert_eq!(row.texture_bytes, plane * row.layers as u64);
+            let worst = image
+                .iter()
+                .zip(&texture_image)
+                .flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs() / b[c].abs().max(1e-3)))
+                .fold(0.0f32, f32::max);
+            println!("spectral {packing} buffers (cap {cap:?}): max relative difference {worst:e}");
+            assert!(
+                worst < 1e-6,
+                "{packing} cap {cap:?}: buffers differ by {worst}"
+            );
+            assert!(row.de00.max < 0.02, "{row:?}");
+        }
+    }
+    // Storage buffers hold spectral materials only.
+    let rgb = carriers::rgb(&scene);
+    assert!(bench::render_spectral_from_buffers(&gpu, &scene, &rgb, f32_4, None, 1).is_err());
+}

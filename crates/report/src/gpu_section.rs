@@ -96,7 +96,8 @@ pub fn gpu_section(plan: &GpuPlan) -> Result<GpuSection, DemoError> {
         status: "ok".into(),
         message: format!(
             "the quad bench of sharp bench gpu at {w}x{h}, {} frames, m = {}, packings {}, \
-             ambient and 4 lights (bases fitted for the 4 lights), on {} ({})",
+             spectral also from storage buffers, ambient and 4 lights (bases fitted for the 4 \
+             lights), on {} ({})",
             plan.frames,
             plan.m
                 .iter()

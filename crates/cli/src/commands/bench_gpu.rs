@@ -57,7 +57,8 @@ pub struct GpuBenchArgs {
     /// lights and materials.
     #[arg(long, value_delimiter = ',')]
     pub bundle: Vec<PathBuf>,
-    /// Leave out the 61-sample spectral rows.
+    /// Leave out the 61-sample spectral rows (from textures and, on the quad, from storage
+    /// buffers).
     #[arg(long)]
     pub no_spectral: bool,
     /// Print the report as one JSON object.
