@@ -358,18 +358,27 @@ pub(crate) struct RgbModel {
 }
 
 impl RgbModel {
-    pub(crate) fn new(observer: &Observer, space: RgbSpace, materials: &SpectrumSet) -> Self {
-        let convention = RendererRgb::new(observer, &space);
+    pub(crate) fn new(
+        observer: &Observer,
+        space: RgbSpace,
+        materials: &SpectrumSet,
+    ) -> Result<Self, crate::evaluate::EvalError> {
+        let convention = RendererRgb::new(observer, &space).map_err(|e| {
+            crate::evaluate::EvalError::BadWhite {
+                grid: observer.grid,
+                message: e.to_string(),
+            }
+        })?;
         let albedo = materials
             .spectra
             .iter()
             .map(|s| convention.albedo_rgb(&s.values))
             .collect();
-        RgbModel {
+        Ok(RgbModel {
             space,
             convention,
             albedo,
-        }
+        })
     }
 
     pub(crate) fn for_light(&self, readout: &Readout, light: &[f64]) -> RgbLight<'_> {

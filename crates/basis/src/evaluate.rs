@@ -172,6 +172,17 @@ pub enum EvalError {
         /// What went wrong.
         message: String,
     },
+    /// The RGB baseline's white (D65) has a non-positive RGB channel on this grid.
+    #[error(
+        "the RGB baseline needs D65 as its white, but on grid {grid}: {message} (use a grid \
+         that covers the visible range)"
+    )]
+    BadWhite {
+        /// The grid.
+        grid: Grid,
+        /// What went wrong.
+        message: String,
+    },
     /// An explicit two-bounce pair names a material that does not exist.
     #[error("two-bounce pair ({j}, {k}) is out of range for {materials} materials")]
     BadPair {
@@ -352,7 +363,7 @@ pub fn evaluate(
         .map(|b| {
             let p = match b {
                 Baseline::Rgb => {
-                    Prepared::Rgb(RgbModel::new(observer, RgbSpace::srgb(), materials))
+                    Prepared::Rgb(RgbModel::new(observer, RgbSpace::srgb(), materials)?)
                 }
                 Baseline::Pca => Prepared::Pca(PeercySurfaceModel::new(&basis.q, materials)),
                 Baseline::PcaLightMatrix => {
@@ -361,9 +372,9 @@ pub fn evaluate(
                 Baseline::Full => Prepared::Sharp(SharpModel::new(&full_basis, materials)),
                 Baseline::Basis { basis, .. } => Prepared::Sharp(SharpModel::new(basis, materials)),
             };
-            (b.name().to_string(), p)
+            Ok((b.name().to_string(), p))
         })
-        .collect();
+        .collect::<Result<_, EvalError>>()?;
 
     let mut out = Vec::with_capacity(lights.len());
     for light in &lights.spectra {

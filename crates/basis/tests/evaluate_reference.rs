@@ -358,7 +358,8 @@ fn vectorised_evaluation_equals_brute_force_for_every_representation() {
                     z: v.z,
                 }
             };
-            let alb = |j: usize| renderer_rgb::albedo_rgb(&obs, &space, &mats.spectra[j].values);
+            let alb =
+                |j: usize| renderer_rgb::albedo_rgb(&obs, &space, &mats.spectra[j].values).unwrap();
             let (one, two) = brute.errors(
                 e,
                 &mats,

@@ -29,7 +29,7 @@ enum Command {
     Inspect(commands::inspect::Args),
     /// Evaluate an existing bundle on any lights and materials (held-out evaluation).
     Eval(commands::eval::Args),
-    /// Emit GLSL or WGSL constants and functions for a bundle.
+    /// Emit WGSL, GLSL, HLSL or MSL constants and functions for a bundle.
     Codegen(commands::codegen::Args),
     /// Convert scene materials, lights and textures to sharp coefficients.
     Convert(commands::convert::Args),
@@ -49,7 +49,21 @@ enum Command {
     Combine(commands::combine::Args),
 }
 
+/// Lets a closed standard output end the process as it ends `cat` or `ls` (`sharp ... | head`
+/// stops quietly), instead of Rust's default of ignoring SIGPIPE, which turns the next
+/// `println!` into a panic.
+#[cfg(unix)]
+fn default_sigpipe() {
+    // SAFETY: called first thing in main, before any other thread exists; SIG_DFL is a valid
+    // disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    #[cfg(unix)]
+    default_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Spectra(c) => commands::spectra::run(c),
@@ -68,7 +82,7 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", output::error_text(&e));
             ExitCode::FAILURE
         }
     }

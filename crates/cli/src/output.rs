@@ -41,6 +41,21 @@ pub fn check_writable(path: &Path) -> Result<()> {
     Ok(sharp_io::check_writable(path)?)
 }
 
+/// The message of `e` and of each cause not already quoted in it, joined by `: ` (a library
+/// error often repeats its source's text, which `{:#}` would print twice), with control
+/// characters escaped as in [`escape_lines`].
+pub fn error_text(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text.push_str(": ");
+            text.push_str(&c);
+        }
+    }
+    escape_lines(&text)
+}
+
 /// Prints a warning to standard error in the one format every command uses; control
 /// characters in the message are escaped (messages quote names from files).
 pub fn warn(message: impl std::fmt::Display) {

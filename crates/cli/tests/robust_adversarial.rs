@@ -516,3 +516,255 @@ fn stale_temporaries_of_killed_writes_are_removed() {
         .collect();
     assert!(left.is_empty(), "{left:?}");
 }
+
+// ---------------------------------------------------------------- review of 2026-12-25
+
+const OBJ: &str =
+    "o quad\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\no lamp\nv 0 0 1\nv 1 0 1\nv 0 1 1\nf 1 2 3\n";
+
+/// A one-triangle scene lit by a lamp whose spectrum is a file beside it.
+fn small_scene(dir: &Path) -> PathBuf {
+    std::fs::write(dir.join("s.obj"), OBJ).unwrap();
+    let mut lamp = String::from("wavelength_nm,lamp\n");
+    for w in (380..=780).step_by(5) {
+        lamp += &format!("{w},1.0\n");
+    }
+    std::fs::write(dir.join("lamp.csv"), lamp).unwrap();
+    let toml = "obj = \"s.obj\"\n[camera]\nposition = [0.3, 0.3, -3.0]\nlook_at = [0.3, 0.3, 0.0]\n\
+                vfov_deg = 40.0\n[light]\ndefault = \"file\"\nluminance = 15.0\n\
+                [light.choices]\nfile = [\"lamp.csv\"]\n[materials.white]\nreflectance = 0.5\n\
+                [materials.lamp]\nemission = \"light\"\n[objects]\nquad = \"white\"\nlamp = \"lamp\"\n";
+    let p = dir.join("s.toml");
+    std::fs::write(&p, toml).unwrap();
+    p
+}
+
+/// Every input of the scene, with its bytes, to check nothing was overwritten.
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    ["s.toml", "s.obj", "lamp.csv"]
+        .iter()
+        .map(|n| (dir.join(n), std::fs::read(dir.join(n)).unwrap()))
+        .collect()
+}
+
+#[test]
+fn codegen_blobs_may_not_overwrite_the_bundle_the_output_or_each_other() {
+    let dir = tempfile::tempdir().unwrap();
+    let b = bundle_in(dir.path());
+    let before = std::fs::read(&b).unwrap();
+    let out = dir.path().join("u.wgsl");
+    let blob = dir.path().join("x.bin");
+    for (flag, path, other) in [
+        ("--uniform-blob", &b, None),
+        ("--table-blob", &b, None),
+        ("--uniform-blob", &out, None),
+        ("--uniform-blob", &blob, Some(("--table-blob", &blob))),
+    ] {
+        let mut c = sharp();
+        c.arg("codegen")
+            .arg(&b)
+            .args(["--lang", "wgsl", "--uniform", flag])
+            .arg(path)
+            .arg("--out")
+            .arg(&out);
+        if let Some((f, p)) = other {
+            c.arg(f).arg(p);
+        }
+        let (o, err) = run(&mut c);
+        assert!(!o.status.success(), "{flag} {}", path.display());
+        assert!(
+            err.contains("is also an input") || err.contains("is named twice as an output"),
+            "{err}"
+        );
+        assert_eq!(std::fs::read(&b).unwrap(), before);
+        assert!(!out.exists() && !blob.exists());
+    }
+}
+
+#[test]
+fn files_a_scene_names_are_inputs_of_fit_render_and_bench_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = small_scene(dir.path());
+    let before = snapshot(dir.path());
+    let d = |n: &str| dir.path().join(n);
+    let cases: Vec<Vec<std::ffi::OsString>> = vec![
+        // The OBJ as the bundle of a scene fit.
+        vec![
+            "fit".into(),
+            "--scene".into(),
+            scene.clone().into(),
+            "--m".into(),
+            "3".into(),
+            "--out".into(),
+            d("s.obj").into(),
+        ],
+        // The lamp's spectrum file as the spectral EXR of a render.
+        vec![
+            "render".into(),
+            scene.clone().into(),
+            "--carrier".into(),
+            "spectral".into(),
+            "--spp".into(),
+            "1".into(),
+            "--size".into(),
+            "8x8".into(),
+            "--out".into(),
+            d("r.exr").into(),
+            "--spectral-out".into(),
+            d("lamp.csv").into(),
+        ],
+        // The scene file itself as bench render's JSON report, refused before any fit.
+        vec![
+            "bench".into(),
+            "render".into(),
+            scene.clone().into(),
+            "--m".into(),
+            "3".into(),
+            "--spp".into(),
+            "1".into(),
+            "--size".into(),
+            "8x8".into(),
+            "--json-out".into(),
+            scene.clone().into(),
+        ],
+        // The OBJ as bench render's JSON report.
+        vec![
+            "bench".into(),
+            "render".into(),
+            scene.clone().into(),
+            "--m".into(),
+            "3".into(),
+            "--spp".into(),
+            "1".into(),
+            "--size".into(),
+            "8x8".into(),
+            "--json-out".into(),
+            d("s.obj").into(),
+        ],
+    ];
+    for args in cases {
+        let (o, err) = run(sharp().args(&args));
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert!(err.contains("is also an input"), "{args:?}: {err}");
+        assert!(
+            !err.contains("fitting"),
+            "{args:?} did work before refusing: {err}"
+        );
+        for (p, bytes) in &before {
+            assert_eq!(&std::fs::read(p).unwrap(), bytes, "{} changed", p.display());
+        }
+    }
+    assert!(!d("r.exr").exists() && !d("r.png").exists());
+    // bench render checks that its report can be written before it starts.
+    let (o, err) = run(sharp()
+        .arg("bench")
+        .arg("render")
+        .arg(&scene)
+        .args(["--m", "3", "--json-out"])
+        .arg(d("no/such/dir/r.json")));
+    assert!(!o.status.success() && err.contains("no/such/dir"), "{err}");
+    assert!(!err.contains("fitting"), "{err}");
+}
+
+#[test]
+fn a_light_file_on_the_command_line_is_relative_to_the_current_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = small_scene(dir.path());
+    let here = tempfile::tempdir().unwrap();
+    std::fs::copy(dir.path().join("lamp.csv"), here.path().join("my_lamp.csv")).unwrap();
+    let out = here.path().join("r.exr");
+    let (o, err) = run(sharp()
+        .current_dir(here.path())
+        .arg("render")
+        .arg(&scene)
+        .args([
+            "--carrier",
+            "rgb",
+            "--light",
+            "my_lamp.csv",
+            "--spp",
+            "1",
+            "--size",
+            "8x8",
+            "--out",
+        ])
+        .arg(&out));
+    assert!(o.status.success(), "{err}");
+    assert!(out.exists());
+}
+
+#[test]
+fn a_gltf_uri_may_not_leave_its_directory_through_a_symlink() {
+    let dir = tempfile::tempdir().unwrap();
+    let b = bundle_in(dir.path());
+    let secret = dir.path().join("secret.txt");
+    std::fs::write(&secret, b"host secret").unwrap();
+    let g = dir.path().join("g");
+    std::fs::create_dir(&g).unwrap();
+    std::os::unix::fs::symlink(&secret, g.join("pw.bin")).unwrap();
+    std::fs::write(
+        g.join("s.gltf"),
+        r#"{"asset":{"version":"2.0"},"materials":[],"buffers":[{"uri":"pw.bin","byteLength":11}]}"#,
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let (o, err) = run(sharp()
+        .arg("convert")
+        .arg(&b)
+        .arg(g.join("s.gltf"))
+        .arg("--out")
+        .arg(&out));
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("leads outside the glTF's directory"), "{err}");
+    assert!(!out.exists(), "output written");
+}
+
+#[test]
+fn a_closed_stdout_ends_the_command_without_a_panic() {
+    let mut child = sharp()
+        .args([
+            "spectra",
+            "xyz",
+            "munsell1269",
+            "--illuminant",
+            "D65",
+            "--json",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away at once, like `| head -c 0`
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_ne!(out.status.code(), Some(101), "{err}");
+}
+
+#[test]
+fn a_grid_too_narrow_for_a_white_is_an_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("z.sharp");
+    let (o, err) = run(sharp()
+        .args([
+            "fit",
+            "--lights",
+            "D65",
+            "--materials",
+            "colorchecker24",
+            "--m",
+            "1",
+            "--grid",
+            "400:410:5",
+            "--out",
+        ])
+        .arg(&out));
+    assert!(!o.status.success());
+    assert!(
+        err.contains("grid 400:410:5") && err.contains("D65"),
+        "{err}"
+    );
+    // The message says it once.
+    assert_eq!(err.matches("needs D65 as its white").count(), 1, "{err}");
+    assert!(!out.exists());
+}

@@ -25,7 +25,7 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 /// use sharp_colour::{Observer, RgbSpace, renderer_rgb::RendererRgb};
 /// use sharp_spectra::Grid;
 /// let g = Grid::default();
-/// let conv = RendererRgb::new(&Observer::cie1931_2(&g), &RgbSpace::srgb());
+/// let conv = RendererRgb::new(&Observer::cie1931_2(&g), &RgbSpace::srgb()).unwrap();
 /// let white = conv.albedo_rgb(&vec![1.0; g.len()]);
 /// assert!(white.iter().all(|c| (c - 1.0).abs() < 1e-12));
 /// ```
@@ -49,12 +49,12 @@ pub struct BadWhite {
 
 impl RendererRgb {
     /// The convention with CIE D65 (from the bundled library, on the observer's grid) as the
-    /// light that defines albedo.
-    pub fn new(observer: &Observer, space: &RgbSpace) -> RendererRgb {
+    /// light that defines albedo. D65 has positive RGB in every bundled space on the full
+    /// visible range; a grid that covers only part of it (e.g. 400-410 nm) can give D65 a
+    /// negative channel, and then there is no convention: [`BadWhite`].
+    pub fn new(observer: &Observer, space: &RgbSpace) -> Result<RendererRgb, BadWhite> {
         let d65 = bundled_d65(&observer.grid);
-        // D65 has positive RGB in every bundled space, so this cannot fail for them.
         RendererRgb::with_white(observer, space, &d65)
-            .expect("D65 is a valid white in every bundled RGB space")
     }
 
     /// The convention with `white_light` (on the observer's grid) in place of D65.
@@ -143,8 +143,12 @@ fn apply(map: &DMatrix<f64>, v: &[f64]) -> [f64; 3] {
 
 /// Albedo RGB of `refl` under the convention of this module (builds a [`RendererRgb`]; reuse
 /// one for many spectra).
-pub fn albedo_rgb(observer: &Observer, space: &RgbSpace, refl: &[f64]) -> [f64; 3] {
-    RendererRgb::new(observer, space).albedo_rgb(refl)
+pub fn albedo_rgb(
+    observer: &Observer,
+    space: &RgbSpace,
+    refl: &[f64],
+) -> Result<[f64; 3], BadWhite> {
+    Ok(RendererRgb::new(observer, space)?.albedo_rgb(refl))
 }
 
 /// Emission RGB of light `spd`: linear RGB of XYZ with k = 1 / Σ ȳ.

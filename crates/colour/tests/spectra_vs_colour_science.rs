@@ -115,7 +115,7 @@ fn d65_white_and_light_xyz() {
 fn renderer_albedo_and_emission_in_srgb() {
     let g = Grid::default();
     let obs = Observer::cie1931_2(&g);
-    let conv = RendererRgb::new(&obs, &RgbSpace::srgb());
+    let conv = RendererRgb::new(&obs, &RgbSpace::srgb()).unwrap();
     let set = patches(&["dark skin", "red", "white 9.5 (.05 D)"]);
     let want = [
         [
@@ -129,7 +129,7 @@ fn renderer_albedo_and_emission_in_srgb() {
     for (s, w) in set.spectra.iter().zip(want) {
         close(&conv.albedo_rgb(&s.values), &w, 1e-12, &s.name);
         close(
-            &sharp_colour::albedo_rgb(&obs, &RgbSpace::srgb(), &s.values),
+            &sharp_colour::albedo_rgb(&obs, &RgbSpace::srgb(), &s.values).unwrap(),
             &w,
             1e-12,
             &s.name,
@@ -153,7 +153,7 @@ fn perfect_diffuser_is_unit_albedo_in_every_space_and_grid() {
         let g: Grid = grid.parse().unwrap();
         let obs = Observer::cie1931_2(&g);
         for name in RgbSpace::names() {
-            let conv = RendererRgb::new(&obs, &RgbSpace::by_name(name).unwrap());
+            let conv = RendererRgb::new(&obs, &RgbSpace::by_name(name).unwrap()).unwrap();
             let w = conv.albedo_rgb(&vec![1.0; g.len()]);
             assert!(
                 w.iter().all(|c| (c - 1.0).abs() < 1e-12),

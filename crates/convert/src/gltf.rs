@@ -237,6 +237,24 @@ impl Resources<'_> {
             return Ok(b);
         }
         let p = self.dir.join(relative_uri(self.scene, what, uri)?);
+        // A symbolic link on the way must not lead out of the glTF's directory.
+        let real = p
+            .canonicalize()
+            .map_err(|e| err(&p, format!("{what}: cannot read: {e}")))?;
+        let dir = self
+            .dir
+            .canonicalize()
+            .map_err(|e| err(&self.dir, format!("cannot read the glTF's directory: {e}")))?;
+        if !real.starts_with(&dir) {
+            return Err(err(
+                &p,
+                format!(
+                    "{what}: URI '{uri}' leads outside the glTF's directory through a symbolic \
+                     link (to {}); it is neither read nor copied",
+                    real.display()
+                ),
+            ));
+        }
         sharp_io::read_bounded(&p, sharp_io::InputKind::Texture)
             .map_err(|e| err(&p, format!("{what}: {}", e.message())))
     }

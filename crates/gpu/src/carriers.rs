@@ -41,7 +41,9 @@ fn table(scene: &impl SceneSpectra, f: impl Fn(usize, usize) -> [f64; 3]) -> Cpu
 
 /// RGB: albedo per texel, emission per light (both linear sRGB).
 pub fn rgb(scene: &impl SceneSpectra) -> Carrier {
-    let conv = RendererRgb::new(&Observer::cie1931_2(&scene.grid()), &RgbSpace::srgb());
+    // Both GPU scenes are on the 400-700 nm, 5 nm grid, where D65 is a valid white.
+    let conv = RendererRgb::new(&Observer::cie1931_2(&scene.grid()), &RgbSpace::srgb())
+        .expect("D65 is a valid sRGB white on the GPU scenes' 400-700 nm grid");
     let materials: Vec<Vec<f64>> = scene
         .palette()
         .iter()

@@ -105,9 +105,11 @@ impl Diagnostic {
 impl fmt::Display for Diagnostic {
     /// `file:line:col: severity: message`, leaving out the parts that are unknown.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // One line per diagnostic: a control character (a newline) in a file name or in a
+        // name quoted from a file is escaped, so it cannot start a line of its own.
         let mut prefix = String::new();
         if let Some(file) = &self.file {
-            prefix.push_str(&file.display().to_string());
+            prefix.push_str(&sharp_io::escape_for_terminal(&file.display().to_string()));
         }
         if let Some(line) = self.line {
             if !prefix.is_empty() || self.file.is_some() {
@@ -119,10 +121,11 @@ impl fmt::Display for Diagnostic {
                 prefix.push_str(&col.to_string());
             }
         }
+        let message = sharp_io::escape_for_terminal(&self.message);
         if prefix.is_empty() {
-            write!(f, "{}: {}", self.severity, self.message)
+            write!(f, "{}: {message}", self.severity)
         } else {
-            write!(f, "{prefix}: {}: {}", self.severity, self.message)
+            write!(f, "{prefix}: {}: {message}", self.severity)
         }
     }
 }

@@ -135,7 +135,8 @@ pub struct ThinFilmSpec {
 pub struct LoadOptions {
     /// The spectral grid (the bundle's).
     pub grid: Grid,
-    /// Light choice name, or a library illuminant name / file; `None` for the default.
+    /// Light choice name, or a library illuminant name / file (relative to the current
+    /// directory, else to the scene file's); `None` for the default.
     pub light: Option<String>,
     /// Observer (for luminance normalisation).
     pub observer: String,
@@ -162,7 +163,16 @@ pub struct LoadedScene {
     pub material_bases: Vec<Vec<String>>,
     /// Warnings met while loading.
     pub warnings: Vec<Diagnostic>,
+    /// Every file the scene was built from: the scene file, its OBJ and the spectrum files its
+    /// light and materials name (outputs must not be any of them).
+    pub files: Vec<PathBuf>,
 }
+
+/// Largest camera coordinate a scene may give (f32 rays stay finite well beyond any scene).
+pub const MAX_COORDINATE: f32 = 1e15;
+
+/// Largest `light.luminance` (path throughput times emission stays far inside f32).
+pub const MAX_LUMINANCE: f64 = 1e12;
 
 fn scene_err(path: &Path, msg: impl std::fmt::Display) -> TraceError {
     TraceError::Scene(format!("{}: {msg}", path.display()))
@@ -198,7 +208,11 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
         .find(|(k, _)| k.to_ascii_lowercase() == key)
     {
         Some((_, v)) => v.clone(),
-        None if opts.light.is_some() => vec![choice.clone()],
+        // A file given on the command line is relative to the current directory first.
+        None if opts.light.is_some() => match std::path::absolute(&choice) {
+            Ok(abs) if abs.is_file() => vec![abs.to_string_lossy().into_owned()],
+            _ => vec![choice.clone()],
+        },
         None => {
             return Err(scene_err(
                 path,
@@ -212,8 +226,14 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
             format!("light choice '{choice}' lists no spectra"),
         ));
     }
-    if !(file.light.luminance.is_finite() && file.light.luminance > 0.0) {
-        return Err(scene_err(path, "light.luminance must be a positive number"));
+    if !(file.light.luminance > 0.0 && file.light.luminance <= MAX_LUMINANCE) {
+        return Err(scene_err(
+            path,
+            format!(
+                "light.luminance = {:e}: must be a positive number at most {MAX_LUMINANCE:e}",
+                file.light.luminance
+            ),
+        ));
     }
     let mut light = vec![0.0f64; grid.len()];
     for s in &sources {
@@ -405,10 +425,45 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
         };
         triangles.push(Triangle::new(f.p[0], f.p[1], f.p[2], m, f.uv));
     }
+    let mut files = vec![path.to_path_buf(), obj_path.clone()];
+    files.extend(
+        sources
+            .iter()
+            .chain(set_cache.keys())
+            .filter_map(|s| crate::spectrum_source::file_of(s, dir)),
+    );
     let c = &file.camera;
     let v = |a: [f32; 3]| Vec3::new(a[0], a[1], a[2]);
     if !(c.vfov_deg > 0.0 && c.vfov_deg < 180.0) {
         return Err(scene_err(path, "camera.vfov_deg must be in (0, 180)"));
+    }
+    for (key, a) in [
+        ("position", c.position),
+        ("look_at", c.look_at),
+        ("up", c.up),
+    ] {
+        if !a.iter().all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE) {
+            return Err(scene_err(
+                path,
+                format!(
+                    "camera.{key} = {a:?}: every coordinate must be finite and at most \
+                     {MAX_COORDINATE:e} in magnitude"
+                ),
+            ));
+        }
+    }
+    let view = v(c.look_at) - v(c.position);
+    if view.length() == 0.0 {
+        return Err(scene_err(
+            path,
+            "camera.look_at equals camera.position: the camera looks nowhere",
+        ));
+    }
+    if view.normalized().cross(v(c.up)).length() < 1e-6 * v(c.up).length().max(f32::MIN_POSITIVE) {
+        return Err(scene_err(
+            path,
+            "camera.up is zero or parallel to the view direction (look_at - position)",
+        ));
     }
     let camera = Camera::new(v(c.position), v(c.look_at), v(c.up), c.vfov_deg);
     let scene = Scene::new(triangles, materials, textures, camera);
@@ -438,6 +493,7 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
         base_reflectances,
         material_bases,
         warnings,
+        files,
     })
 }
 

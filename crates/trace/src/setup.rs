@@ -34,7 +34,12 @@ pub fn carrier_inputs(
             b.grid
         )));
     }
-    let conv = RendererRgb::new(observer, space);
+    let conv = RendererRgb::new(observer, space).map_err(|e| {
+        TraceError::Setup(format!(
+            "grid {grid}: the RGB carrier needs D65 as its white, and {e} (use a grid that \
+             covers the visible range)"
+        ))
+    })?;
     let flat3 = |m: &nalgebra::DMatrix<f64>| -> Vec<f32> {
         (0..3)
             .flat_map(|r| (0..m.ncols()).map(move |c| m[(r, c)] as f32))

@@ -5,7 +5,7 @@ use crate::TraceError;
 use sharp_spectra::ingest::{IngestOptions, read_path};
 use sharp_spectra::resample::{ResampleOptions, to_grid};
 use sharp_spectra::{Diagnostic, Grid, SpectrumKind};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// A named spectrum on the grid.
 #[derive(Clone, Debug)]
@@ -16,6 +16,12 @@ pub struct NamedSpectrum {
     pub values: Vec<f64>,
 }
 
+/// The file `spec` names (relative to `base_dir`) when there is one; `None` for a library name.
+pub fn file_of(spec: &str, base_dir: &Path) -> Option<PathBuf> {
+    let path = base_dir.join(spec);
+    path.is_file().then_some(path)
+}
+
 /// Resolves `spec` as a file (relative to `base_dir`) if such a file exists, else as a library
 /// name. Returns every spectrum of the file or set, and the warnings met.
 pub fn resolve(
@@ -24,8 +30,7 @@ pub fn resolve(
     base_dir: &Path,
     grid: &Grid,
 ) -> Result<(Vec<NamedSpectrum>, Vec<Diagnostic>), TraceError> {
-    let path = base_dir.join(spec);
-    if path.is_file() {
+    if let Some(path) = file_of(spec, base_dir) {
         return read_file(&path, kind, grid);
     }
     match kind {

@@ -39,7 +39,16 @@ pub struct BenchArgs {
 
 /// Runs `sharp bench render`.
 pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
+    // Before the benchmark: no output may be an input, and the report must be writable.
+    let outputs: Vec<&PathBuf> = args.json_out.iter().chain(args.images.iter()).collect();
+    let mut inputs = vec![args.common.scene.clone()];
+    inputs.extend(args.common.bundle.clone());
+    crate::output::check_outputs(&outputs, &inputs)?;
+    if let Some(path) = &args.json_out {
+        crate::output::check_writable(path)?;
+    }
     let p = prepare(&args.common)?;
+    crate::output::check_outputs(&outputs, &p.loaded.files)?;
     let ms: Vec<usize> = if !args.m.is_empty() {
         args.m.clone()
     } else if let Some(b) = &p.bundle {

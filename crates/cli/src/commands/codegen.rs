@@ -102,7 +102,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.space
         );
     };
-    crate::output::check_outputs(&[&args.out], &[&args.bundle])?;
+    let outputs: Vec<&PathBuf> = std::iter::once(&args.out)
+        .chain(args.uniform_blob.iter())
+        .chain(args.table_blob.iter())
+        .collect();
+    crate::output::check_outputs(&outputs, &[&args.bundle])?;
     let bundle = Bundle::read(&args.bundle)
         .with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
     // Any name is fine: it only reaches the output through sharp_codegen::comment_text.

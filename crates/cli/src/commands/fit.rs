@@ -187,6 +187,8 @@ fn request(args: &Args) -> Result<(FitRequest, PathBuf, Option<LoadedScene>)> {
             let (req, warnings, loaded) =
                 scene_file_request(scene, args.light.clone(), &grid, &observer_name, m)?;
             warnings.iter().for_each(crate::output::warn);
+            // The files the scene names (its OBJ, spectrum files) are inputs too.
+            crate::output::check_outputs(&[&out], &loaded.files)?;
             loaded_scene = Some(loaded);
             req
         }

@@ -302,6 +302,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         crate::output::check_writable(o)?;
     }
     let p = prepare(&args.common)?;
+    // The files the scene names (its OBJ, spectrum files) are inputs too.
+    crate::output::check_outputs(&outputs, &p.loaded.files)?;
     let choice = match args.carrier {
         CarrierArg::Rgb => CarrierChoice::Rgb,
         CarrierArg::Spectral => CarrierChoice::Spectral,

@@ -93,7 +93,7 @@ pub fn furnace(albedo: f64, emission: f64) -> (Scene, CarrierInputs) {
     let camera = Camera::new(v(0.5, 0.5, 0.5), v(0.5, 0.5, 1.0), v(0.0, 1.0, 0.0), 60.0);
     let scene = Scene::new(tris, materials, Vec::new(), camera);
     let observer = Observer::cie1931_2(&grid);
-    let conv = sharp_colour::renderer_rgb::RendererRgb::new(&observer, &RgbSpace::srgb());
+    let conv = sharp_colour::renderer_rgb::RendererRgb::new(&observer, &RgbSpace::srgb()).unwrap();
     let f32v = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
     let flat3 = |m: &DMatrix<f64>| {
         (0..3)
