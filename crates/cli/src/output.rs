@@ -41,6 +41,20 @@ pub fn check_writable(path: &Path) -> Result<()> {
     Ok(sharp_io::check_writable(path)?)
 }
 
+/// Parses `--exposure`: a finite number of stops in -64..=64 (2^64 already turns the faintest
+/// f32 pixel white).
+pub fn parse_exposure(s: &str) -> std::result::Result<f32, String> {
+    let v: f32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number of stops"))?;
+    if v.is_finite() && v.abs() <= 64.0 {
+        Ok(v)
+    } else {
+        Err(format!("{s} stops: expected a finite number in -64..=64"))
+    }
+}
+
 /// The message of `e` and of each cause not already quoted in it, joined by `: ` (a library
 /// error often repeats its source's text, which `{:#}` would print twice), with control
 /// characters escaped as in [`escape_lines`].

@@ -768,3 +768,30 @@ fn a_grid_too_narrow_for_a_white_is_an_error_not_a_panic() {
     assert_eq!(err.matches("needs D65 as its white").count(), 1, "{err}");
     assert!(!out.exists());
 }
+
+#[test]
+fn exposure_must_be_a_finite_number_of_stops() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = small_scene(dir.path());
+    let out = dir.path().join("r.exr");
+    for bad in ["nan", "inf", "1e308", "65"] {
+        let (o, err) = run(sharp()
+            .arg("render")
+            .arg(&scene)
+            .args([
+                "--carrier",
+                "rgb",
+                "--spp",
+                "1",
+                "--size",
+                "8x8",
+                "--exposure",
+                bad,
+                "--out",
+            ])
+            .arg(&out));
+        assert!(!o.status.success(), "--exposure {bad} accepted");
+        assert!(err.contains("--exposure"), "{err}");
+        assert!(!out.exists());
+    }
+}

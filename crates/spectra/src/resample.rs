@@ -75,6 +75,11 @@ pub enum Method {
     Linear,
 }
 
+/// Largest magnitude a resampled value may have. Reflectances are near 0..1 (percent up to
+/// 100) and light powers in any common unit far below this; the bound keeps every product a
+/// fit or a render forms (three spectra and an observer) inside f32.
+pub const MAX_VALUE: f64 = 1e12;
+
 /// Why a spectrum could not be brought onto a grid.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ResampleError {
@@ -123,6 +128,18 @@ pub enum ResampleError {
         to: f64,
         /// The largest gap allowed.
         max: f64,
+    },
+    /// A value is larger than [`MAX_VALUE`] in magnitude.
+    #[error(
+        "spectrum '{name}': a value of magnitude {value:e} is more than {max:e}; products of \
+         such spectra (light x material x material) would overflow",
+        max = MAX_VALUE
+    )]
+    TooLarge {
+        /// Spectrum name.
+        name: String,
+        /// The largest value's magnitude.
+        value: f64,
     },
     /// The values are so large that resampling overflowed.
     #[error("spectrum '{name}': resampled values are not finite (values too large)")]
@@ -271,6 +288,12 @@ pub fn to_grid(
     };
     if values.iter().any(|v| !v.is_finite()) {
         return Err(ResampleError::NotFinite { name: name() });
+    }
+    if let Some(big) = values.iter().map(|v| v.abs()).find(|v| *v > MAX_VALUE) {
+        return Err(ResampleError::TooLarge {
+            name: name(),
+            value: big,
+        });
     }
     if method == Method::Sprague && y.iter().all(|&v| v >= 0.0) {
         // A fifth-order polynomial can undershoot next to a steep edge; a negative power or
@@ -448,6 +471,27 @@ mod tests {
             wavelengths_nm: x,
             values: y,
         }
+    }
+
+    #[test]
+    fn values_beyond_the_bound_are_refused_on_every_path() {
+        let g = Grid::default();
+        let mut y = vec![0.5; 61];
+        y[10] = 1e13;
+        let e = to_grid(&spec(g.wavelengths(), y), &g, &ResampleOptions::default()).unwrap_err();
+        assert_eq!(
+            e,
+            ResampleError::TooLarge {
+                name: "s".into(),
+                value: 1e13
+            }
+        );
+        assert!(e.to_string().contains("more than 1e12"), "{e}");
+        let fine = spec((380..=780).map(f64::from).collect(), vec![1e308; 401]);
+        assert!(to_grid(&fine, &g, &ResampleOptions::default()).is_err());
+        // At the bound is fine.
+        let ok = spec(g.wavelengths(), vec![MAX_VALUE; 61]);
+        assert!(to_grid(&ok, &g, &ResampleOptions::default()).is_ok());
     }
 
     #[test]

@@ -210,6 +210,11 @@ pub fn png_bytes_rgb8(width: u32, height: u32, rgb8: &[u8]) -> Result<Vec<u8>, T
 /// clipped to [0, 1]).
 pub fn png_bytes_srgb(img: &RgbImage, exposure_stops: f32) -> Result<Vec<u8>, TraceError> {
     let k = 2f32.powf(exposure_stops);
+    if !(k.is_finite() && k > 0.0) {
+        return Err(TraceError::Image(format!(
+            "exposure {exposure_stops} stops: the scale 2^{exposure_stops} is not a finite positive number"
+        )));
+    }
     let data: Vec<u8> = img
         .pixels
         .iter()

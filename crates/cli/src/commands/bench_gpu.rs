@@ -90,7 +90,7 @@ fn parse_ms(s: &str) -> Result<Vec<usize>> {
             Ok(m)
         } else {
             bail!(
-                "--m {s}: m = {m} is outside 1..{}",
+                "--m {s}: m = {m} is outside 1..={}",
                 sharp_codegen::MAX_COEFFICIENTS
             )
         }

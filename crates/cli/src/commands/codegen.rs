@@ -107,8 +107,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .chain(args.table_blob.iter())
         .collect();
     crate::output::check_outputs(&outputs, &[&args.bundle])?;
-    let bundle = Bundle::read(&args.bundle)
-        .with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
+    let bundle = Bundle::read(&args.bundle)?;
     // Any name is fine: it only reaches the output through sharp_codegen::comment_text.
     let name = args
         .bundle

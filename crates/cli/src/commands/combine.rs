@@ -1,7 +1,7 @@
 //! `sharp combine`: rendered RGB passes (EXR, in order) of a bundle's coefficients to one
 //! image in a display space, EXR plus an sRGB PNG ([`sharp_peer::combine`] does the work).
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use sharp_bundle::{Bundle, DisplaySpace};
 use sharp_colour::RgbSpace;
 use sharp_peer::combine_passes;
@@ -23,8 +23,9 @@ pub struct Args {
     /// Output space of the EXR: srgb-linear, rec2020, acescg or xyz.
     #[arg(long, default_value = "srgb-linear")]
     pub space: String,
-    /// Exposure of the PNG in stops.
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    /// Exposure of the PNG in stops (-64..=64).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true,
+          value_parser = crate::output::parse_exposure)]
     pub exposure: f32,
     /// Output EXR; an sRGB PNG is written beside it with the same stem.
     #[arg(long)]
@@ -43,8 +44,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let mut inputs = args.passes.clone();
     inputs.push(args.bundle.clone());
     crate::output::check_outputs(&[&args.out, &png], &inputs)?;
-    let bundle = Bundle::read(&args.bundle)
-        .with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
+    let bundle = Bundle::read(&args.bundle)?;
     let mut images = Vec::with_capacity(args.passes.len());
     for p in &args.passes {
         images.push(read_exr(p)?);

@@ -150,8 +150,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.rgb_space
         )
     })?;
-    let bundle = Bundle::read(&args.bundle)
-        .with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
+    let bundle = Bundle::read(&args.bundle)?;
     let request = ConvertRequest {
         bundle_path: args.bundle.clone(),
         materials: args.materials,
@@ -251,8 +250,7 @@ fn run_gltf(args: &Args, scene: &std::path::Path) -> anyhow::Result<ExitCode> {
         &[&args.out.join(scene.file_name().unwrap_or_default())],
         &inputs,
     )?;
-    let bundle = Bundle::read(&args.bundle)
-        .with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
+    let bundle = Bundle::read(&args.bundle)?;
     let output = sharp_convert::gltf::convert_gltf(&bundle, scene, &args.out)?;
     for w in &output.warnings {
         warn(w);
@@ -305,8 +303,7 @@ pub fn run_bench(args: BenchArgs) -> anyhow::Result<ExitCode> {
     }
     let (projector, what) = match &args.bundle {
         Some(p) => {
-            let b =
-                Bundle::read(p).with_context(|| format!("{}: cannot read bundle", p.display()))?;
+            let b = Bundle::read(p)?;
             (Projector::from_bundle(&b), p.display().to_string())
         }
         None => (

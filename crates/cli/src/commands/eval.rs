@@ -62,8 +62,7 @@ struct EvalReport {
 
 /// Runs `sharp eval`.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let bundle = Bundle::read(&args.bundle)
-        .with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
+    let bundle = Bundle::read(&args.bundle)?;
     let basis = bundle.basis().clone();
     let grid = basis.grid;
     let observer = Observer::by_name(bundle.observer(), &grid)

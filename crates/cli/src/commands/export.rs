@@ -3,7 +3,7 @@
 //! ([`sharp_peer::mitsuba`] does the work).
 
 use crate::output::warn;
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use sharp_bundle::Bundle;
 use sharp_peer::mitsuba::{MitsubaOptions, export_mitsuba, write_export};
 use std::path::PathBuf;
@@ -74,8 +74,7 @@ pub fn run(cmd: ExportCommand) -> Result<ExitCode> {
 
 fn run_mitsuba(args: Args) -> Result<ExitCode> {
     let (width, height) = parse_size(&args.size)?;
-    let bundle = Bundle::read(&args.bundle)
-        .with_context(|| format!("{}: cannot read bundle", args.bundle.display()))?;
+    let bundle = Bundle::read(&args.bundle)?;
     if !bundle.is_nonnegative() {
         warn(format!(
             "{}: the bundle was not fitted with --nonnegative: coefficients outside [0, 1] may be clamped by an RGB renderer",

@@ -34,8 +34,9 @@ pub struct Args {
     /// textures, the spectra of its thin films) instead of --lights / --materials.
     #[arg(long, conflicts_with_all = ["lights", "materials"])]
     pub scene: Option<PathBuf>,
-    /// The scene's light choice with --scene (measured, d65, a, f2, mix, or a library
-    /// illuminant / file) [default: the scene's].
+    /// The scene's light choice with --scene (measured, d65, a, f2, mix, a library
+    /// illuminant, or a spectrum file relative to the current directory, else to the scene
+    /// file) [default: the scene's].
     #[arg(long, requires = "scene")]
     pub light: Option<String>,
     /// Lights: library illuminant names (D65, A, F2, LED-B1, ...) or spectrum files;

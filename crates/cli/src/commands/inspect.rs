@@ -61,7 +61,10 @@ fn describe(b: &Bundle, file: &str) -> String {
     let w = b.white();
     let g = b.grid();
     let mut s = String::new();
+    // Names and paths from the file are one line each: a newline in one is escaped.
+    let one_line = |t: &str| sharp_io::escape_for_terminal(t).into_owned();
     let list = |names: &[String]| {
+        let names: Vec<String> = names.iter().map(|n| one_line(n)).collect();
         if names.len() <= 6 {
             names.join(", ")
         } else {
@@ -109,7 +112,11 @@ fn describe(b: &Bundle, file: &str) -> String {
         );
     }
     for i in &r.inputs {
-        s += &format!("input {}  sha256 {}\n", i.path, i.sha256);
+        s += &format!(
+            "input {}  sha256 {}\n",
+            one_line(&i.path),
+            one_line(&i.sha256)
+        );
     }
     s += &format!(
         "\nCIEDE2000 {:<16} {:<16} {:>7} {:>7} {:>7}   {:>7} {:>7} {:>7}\n",

@@ -56,7 +56,8 @@ pub struct Common {
     /// Image size WxH.
     #[arg(long, default_value = "512x512", value_parser = parse_size)]
     pub size: (u32, u32),
-    /// Light choice of the scene (measured, d65, a, f2, mix) or any library illuminant / file.
+    /// Light choice of the scene (measured, d65, a, f2, mix), a library illuminant, or a
+    /// spectrum file (relative to the current directory, else to the scene file).
     #[arg(long)]
     pub light: Option<String>,
     /// Seed of all random streams.
@@ -93,8 +94,9 @@ pub struct Args {
     /// Number of sharp coefficients (default: the bundle's m, or 6 for an in-process fit).
     #[arg(long)]
     pub m: Option<usize>,
-    /// Exposure of the PNG in stops.
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    /// Exposure of the PNG in stops (-64..=64).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true,
+          value_parser = crate::output::parse_exposure)]
     pub exposure: f32,
     /// Reference EXR (same space and size) for the dE00 map.
     #[arg(long, requires = "de_map")]
@@ -152,9 +154,7 @@ pub(crate) fn prepare(c: &Common) -> Result<Prepared> {
         )
     })?;
     let bundle = match &c.bundle {
-        Some(p) => {
-            Some(Bundle::read(p).with_context(|| format!("{}: cannot read bundle", p.display()))?)
-        }
+        Some(p) => Some(Bundle::read(p)?),
         None => None,
     };
     let grid: Grid = match &bundle {

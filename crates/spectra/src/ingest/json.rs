@@ -193,7 +193,8 @@ impl<'a> Parser<'a> {
                                 }
                             }
                         }
-                        // Surrogate pairs: keep it simple and correct, replace lone halves.
+                        // Surrogate pairs are joined; a lone half is an error (no text is
+                        // changed silently, and a lone surrogate is not a character).
                         if (0xD800..0xDC00).contains(&code) && self.peek() == Some('\\') {
                             let save = (self.i, self.line, self.col);
                             self.bump();
@@ -215,7 +216,14 @@ impl<'a> Parser<'a> {
                                 (self.i, self.line, self.col) = save;
                             }
                         }
-                        s.push(char::from_u32(code).unwrap_or('\u{FFFD}'));
+                        match char::from_u32(code) {
+                            Some(c) => s.push(c),
+                            None => {
+                                return Err(self.err(format!(
+                                    "\\u{code:04x} is a lone UTF-16 surrogate, not a character"
+                                )));
+                            }
+                        }
                     }
                     _ => return Err(self.err("bad escape in string")),
                 },
@@ -606,6 +614,28 @@ mod tests {
         assert!(d.is_empty(), "{d:?}");
         assert_eq!(s[0].name_at, Pos::new(2, 11));
         assert_eq!(s[0].samples[1].value_at, Pos::new(4, 19));
+    }
+
+    #[test]
+    fn surrogate_pairs_join_and_lone_halves_are_errors() {
+        let doc = |name: &str| {
+            format!(
+                "{{\"spectra\": [{{\"name\": \"{name}\", \"wavelengths_nm\": [400, 500], \"values\": [0.1, 0.2]}}]}}"
+            )
+        };
+        let mut d = Vec::new();
+        let s = parse(&doc("\\ud83c\\udf08"), SpectrumKind::Reflectance, &mut d);
+        assert!(d.is_empty(), "{d:?}");
+        assert_eq!(s[0].name, "\u{1f308}");
+        for lone in ["\\ud800", "\\udc00", "\\ud800x", "\\ud800\\u0041"] {
+            let mut d = Vec::new();
+            parse(&doc(lone), SpectrumKind::Reflectance, &mut d);
+            assert!(
+                d.iter()
+                    .any(|x| x.message.contains("lone UTF-16 surrogate")),
+                "{lone}: {d:?}"
+            );
+        }
     }
 
     #[test]
