@@ -162,7 +162,10 @@ pub enum EvalError {
     #[error("nothing to evaluate: no {0}")]
     Empty(&'static str),
     /// A light whose luminance is zero or not finite has no white to normalise against.
-    #[error("light `{0}` has no usable luminance (Y of the light is zero or not finite)")]
+    #[error(
+        "light `{}` has no usable luminance (Y of the light is zero or not finite)",
+        sharp_io::escape_for_terminal(.0)
+    )]
     DarkLight(String),
     /// D65 is needed for `d65-adapted` but could not be sampled on the grid.
     #[error("cannot sample D65 on grid {grid} for the d65-adapted Lab reference: {message}")]
@@ -194,7 +197,10 @@ pub enum EvalError {
         materials: usize,
     },
     /// A representation produced a NaN or infinite colour (a broken basis).
-    #[error("{representation} gives non-finite colours under light `{light}` ({bounce})")]
+    #[error(
+        "{representation} gives non-finite colours under light `{}` ({bounce})",
+        sharp_io::escape_for_terminal(.light)
+    )]
     NonFinite {
         /// `sharp` or the baseline name.
         representation: String,

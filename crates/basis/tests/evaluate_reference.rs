@@ -571,3 +571,13 @@ fn explicit_pairs_replace_the_sample_and_are_checked() {
             .contains("out of range")
     );
 }
+
+/// A light name from a file cannot start a line of its own in an error message.
+#[test]
+fn names_in_errors_cannot_break_the_line() {
+    let e = sharp_basis::evaluate::EvalError::DarkLight("lamp\nerror: forged".into()).to_string();
+    assert!(
+        !e.contains('\n') && e.contains("lamp\\x0aerror: forged"),
+        "{e}"
+    );
+}
