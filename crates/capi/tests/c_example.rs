@@ -8,13 +8,15 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// Builds the static library (`cargo test` builds only the rlib for the tests) into the
-/// same target directory and returns its path: target/debug/libsharp.a.
+/// same target directory and profile as the test and returns its path:
+/// target/debug/libsharp.a (target/release/ under `cargo test --release`).
 fn static_library() -> PathBuf {
-    // The test binary is target/debug/deps/c_example-HASH.
+    // The test binary is target/<profile>/deps/c_example-HASH.
     let exe = std::env::current_exe().unwrap();
     let profile_dir = exe.parent().unwrap().parent().unwrap();
     let target_dir = profile_dir.parent().unwrap();
-    let out = Command::new(env!("CARGO"))
+    let mut build = Command::new(env!("CARGO"));
+    build
         .args([
             "build",
             "--locked",
@@ -23,9 +25,11 @@ fn static_library() -> PathBuf {
             "--lib",
             "--target-dir",
         ])
-        .arg(target_dir)
-        .output()
-        .unwrap();
+        .arg(target_dir);
+    if profile_dir.file_name() == Some(std::ffi::OsStr::new("release")) {
+        build.arg("--release");
+    }
+    let out = build.output().unwrap();
     assert!(
         out.status.success(),
         "cargo build -p sharp-capi failed:\n{}",

@@ -4,8 +4,9 @@
 //! `sharp-spectra`, `sharp-colour`, `sharp-basis`, `sharp-bundle`, `sharp-codegen` and
 //! `sharp-trace`, which a build pipeline can call directly.
 
-mod commands;
+#[macro_use]
 mod output;
+mod commands;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -12,6 +12,39 @@
 use anyhow::Result;
 use std::path::Path;
 
+/// Writes to standard output like `print!`, but a failed write (a full disk, a closed
+/// descriptor) is an error naming standard output, returned with `?` from the caller, instead
+/// of a panic. A reader that went away ends the process through SIGPIPE (see `main`).
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::output::write_stdout(format_args!($($arg)*), false)?
+    };
+}
+
+/// [`out!`] with a newline, like `println!`.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::output::write_stdout(format_args!($($arg)*), true)?
+    };
+}
+
+/// What [`out!`] and [`outln!`] call: writes `args` (and a newline) to locked standard output
+/// and flushes it.
+pub fn write_stdout(args: std::fmt::Arguments<'_>, newline: bool) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    out.write_fmt(args)
+        .and_then(|()| {
+            if newline {
+                out.write_all(b"\n")
+            } else {
+                Ok(())
+            }
+        })
+        .and_then(|()| out.flush())
+        .map_err(|e| anyhow::anyhow!("standard output: {e}"))
+}
+
 pub use sharp_io::escape_for_terminal;
 
 /// Writes `bytes` to `path` atomically with [`sharp_io::write_atomic`]: an exclusive,

@@ -795,3 +795,184 @@ fn exposure_must_be_a_finite_number_of_stops() {
         assert!(!out.exists());
     }
 }
+
+/// [`small_scene`] whose OBJ takes its materials from an MTL beside it.
+fn scene_with_mtl(dir: &Path) -> PathBuf {
+    let scene = small_scene(dir);
+    std::fs::write(dir.join("s.obj"), format!("mtllib s.mtl\n{OBJ}")).unwrap();
+    std::fs::write(dir.join("s.mtl"), "newmtl white\nKd 0.5 0.5 0.5\n").unwrap();
+    scene
+}
+
+#[test]
+fn the_mtl_of_a_scene_is_an_input_and_meshes_are_read_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = scene_with_mtl(dir.path());
+    let mtl = std::fs::read(dir.path().join("s.mtl")).unwrap();
+    let (o, err) = run(sharp()
+        .args(["fit", "--scene"])
+        .arg(&scene)
+        .args(["--m", "3", "--out"])
+        .arg(dir.path().join("s.mtl")));
+    assert!(
+        !o.status.success() && err.contains("is also an input"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(dir.path().join("s.mtl")).unwrap(), mtl);
+    // A device as the OBJ, or as its MTL: refused at once, not read forever.
+    for (obj, what) in [("/dev/zero", "/dev/zero"), ("s2.obj", "/dev/zero")] {
+        std::fs::write(
+            dir.path().join("s2.obj"),
+            format!("mtllib /dev/zero\n{OBJ}"),
+        )
+        .unwrap();
+        let toml = std::fs::read_to_string(&scene)
+            .unwrap()
+            .replace("\"s.obj\"", &format!("\"{obj}\""));
+        let bad = dir.path().join("bad.toml");
+        std::fs::write(&bad, toml).unwrap();
+        let start = Instant::now();
+        let (o, err) = run(sharp()
+            .arg("render")
+            .arg(&bad)
+            .args(["--carrier", "rgb", "--spp", "1", "--size", "8x8", "--out"])
+            .arg(dir.path().join("r.exr")));
+        assert!(!o.status.success(), "{obj}");
+        assert!(
+            err.contains(what) && err.contains("not a regular file"),
+            "{obj}: {err}"
+        );
+        assert!(start.elapsed() < Duration::from_secs(20));
+    }
+}
+
+#[test]
+fn export_mitsuba_may_not_overwrite_a_file_the_scene_names_or_write_through_a_symlink() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = small_scene(dir.path());
+    let bundle = dir.path().join("b.sharp");
+    let (o, err) = run(sharp()
+        .args(["fit", "--scene"])
+        .arg(&scene)
+        .args(["--m", "1", "--nonnegative", "--out"])
+        .arg(&bundle));
+    assert!(o.status.success(), "{err}");
+    // The lamp's spectrum file named like an export file, in the output directory.
+    let out = dir.path().join("e");
+    std::fs::create_dir(&out).unwrap();
+    let lamp = std::fs::read(dir.path().join("lamp.csv")).unwrap();
+    std::fs::write(out.join("spectral.xml"), &lamp).unwrap();
+    let (o, err) = run(sharp()
+        .args(["export", "mitsuba"])
+        .arg(&scene)
+        .arg("--light")
+        .arg(out.join("spectral.xml"))
+        .arg("--bundle")
+        .arg(&bundle)
+        .args(["--size", "8x8", "--out"])
+        .arg(&out));
+    assert!(
+        !o.status.success() && err.contains("is also an input"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(out.join("spectral.xml")).unwrap(), lamp);
+    // A `meshes` directory that is a symlink to elsewhere.
+    let out2 = dir.path().join("e2");
+    let victim = dir.path().join("victim");
+    std::fs::create_dir_all(&out2).unwrap();
+    std::fs::create_dir(&victim).unwrap();
+    std::os::unix::fs::symlink(&victim, out2.join("meshes")).unwrap();
+    let (o, err) = run(sharp()
+        .args(["export", "mitsuba"])
+        .arg(&scene)
+        .arg("--bundle")
+        .arg(&bundle)
+        .args(["--size", "8x8", "--out"])
+        .arg(&out2));
+    assert!(
+        !o.status.success() && err.contains("is a symbolic link"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_dir(&victim).unwrap().count(), 0);
+}
+
+#[test]
+fn the_demo_refuses_an_output_directory_holding_a_file_its_scene_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("d");
+    std::fs::create_dir_all(out.join("renders")).unwrap();
+    let scene = small_scene(&out.join("renders"));
+    let obj = std::fs::read(out.join("renders/s.obj")).unwrap();
+    let (o, err) = run(sharp()
+        .arg("demo")
+        .arg("--quick")
+        .arg("--scene")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out));
+    assert!(!o.status.success());
+    assert!(err.contains("contains the input"), "{err}");
+    assert_eq!(std::fs::read(out.join("renders/s.obj")).unwrap(), obj);
+}
+
+#[test]
+fn a_failing_stdout_is_an_error_not_a_panic() {
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let (o, err) = run(sharp()
+        .args([
+            "spectra",
+            "xyz",
+            "colorchecker24",
+            "--illuminant",
+            "D65",
+            "--json",
+        ])
+        .stdout(full));
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("standard output: No space left on device"),
+        "{err}"
+    );
+}
+
+#[test]
+fn convert_refuses_a_table_named_like_one_of_its_textures() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = small_scene(dir.path());
+    let d = |n: &str| dir.path().join(n);
+    let (o, err) = run(sharp()
+        .args(["fit", "--scene"])
+        .arg(&scene)
+        .args(["--m", "1", "--out"])
+        .arg(d("b.sharp")));
+    assert!(o.status.success(), "{err}");
+    let (o, err) = run(sharp()
+        .arg("render")
+        .arg(&scene)
+        .args([
+            "--carrier",
+            "spectral",
+            "--size",
+            "8x6",
+            "--spp",
+            "1",
+            "--out",
+        ])
+        .arg(d("sp.exr"))
+        .arg("--spectral-out")
+        .arg(d("wall.exr")));
+    assert!(o.status.success(), "{err}");
+    let (o, err) = run(sharp()
+        .arg("convert")
+        .arg(d("b.sharp"))
+        .arg("--spectral-texture")
+        .arg(d("wall.exr"))
+        .arg("--out")
+        .arg(d("wall.sharp.exr")));
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("is named twice as an output"), "{err}");
+    assert!(!d("wall.sharp.exr").exists());
+}

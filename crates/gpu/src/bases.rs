@@ -19,8 +19,7 @@ use std::path::Path;
 
 /// Reads a bundle and checks that it is on the scene's grid.
 pub fn read_bundle(path: &Path, scene: &impl SceneSpectra) -> Result<Bundle, GpuError> {
-    let b = Bundle::read(path)
-        .map_err(|e| GpuError::Input(format!("bundle {}: {e}", path.display())))?;
+    let b = Bundle::read(path).map_err(|e| GpuError::Input(e.to_string()))?;
     if b.grid() != scene.grid() {
         return Err(GpuError::Input(format!(
             "bundle {} is on grid {}; the GPU bench shades on {} (61 samples)",

@@ -37,6 +37,8 @@ pub enum InputKind {
     Texture,
     /// Coefficient tables and their manifests: 256 MiB.
     Table,
+    /// Meshes (Wavefront OBJ) and their material libraries (MTL): 1 GiB.
+    Mesh,
 }
 
 impl InputKind {
@@ -48,6 +50,7 @@ impl InputKind {
             InputKind::Config => MIB,
             InputKind::Texture => 1024 * MIB,
             InputKind::Table => 256 * MIB,
+            InputKind::Mesh => 1024 * MIB,
         }
     }
 
@@ -67,6 +70,7 @@ impl InputKind {
             InputKind::Config => "configuration file",
             InputKind::Texture => "texture",
             InputKind::Table => "coefficient table",
+            InputKind::Mesh => "mesh",
         }
     }
 }

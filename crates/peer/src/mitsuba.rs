@@ -93,6 +93,9 @@ pub struct MitsubaExport {
     pub spectral_light_scale: f64,
     /// The light choice the scene loader resolved.
     pub light: String,
+    /// Every file the scene was read from (scene file, OBJ, MTL, spectrum files): no output
+    /// may be one of them.
+    pub scene_files: Vec<PathBuf>,
 }
 
 /// Mitsuba's luminance of a light sampled on `grid`: the light piecewise linear between the
@@ -213,7 +216,7 @@ struct CameraOut {
 
 fn read_camera(path: &Path) -> Result<CameraOut, PeerError> {
     let text = sharp_io::read_to_string_bounded(path, sharp_io::InputKind::Config)
-        .map_err(|e| PeerError::Scene(format!("{}: cannot read: {e}", path.display())))?;
+        .map_err(|e| PeerError::Scene(e.to_string()))?;
     let file: sharp_trace::scene_file::SceneFile =
         toml_scene(&text).map_err(|e| PeerError::Scene(format!("{}: {e}", path.display())))?;
     let c = &file.camera;
@@ -571,15 +574,30 @@ pub fn export_mitsuba(
         warnings,
         spectral_light_scale: light_scale,
         light: loaded.light.name.clone(),
+        scene_files: loaded.files.clone(),
     })
 }
 
 /// Writes every file of `export` under `dir` (created if missing, subdirectories too), each
-/// through the atomic writer. Refuses to overwrite any of `inputs`.
+/// through the atomic writer. Refuses to overwrite any of `inputs` or of the files the scene
+/// was read from, and to write into a `meshes` / `textures` subdirectory that is a symbolic
+/// link (it would put the files wherever the link points).
 pub fn write_export(export: &MitsubaExport, dir: &Path, inputs: &[&Path]) -> Result<(), PeerError> {
     let targets: Vec<PathBuf> = export.files.iter().map(|(p, _)| dir.join(p)).collect();
     let refs: Vec<&Path> = targets.iter().map(|p| p.as_path()).collect();
-    sharp_io::check_outputs(&refs, inputs).map_err(|e| PeerError::Write(e.to_string()))?;
+    let mut all_inputs: Vec<&Path> = inputs.to_vec();
+    all_inputs.extend(export.scene_files.iter().map(|p| p.as_path()));
+    sharp_io::check_outputs(&refs, &all_inputs).map_err(|e| PeerError::Write(e.to_string()))?;
+    for sub in ["meshes", "textures"] {
+        let d = dir.join(sub);
+        if std::fs::symlink_metadata(&d).is_ok_and(|m| m.file_type().is_symlink()) {
+            return Err(PeerError::Write(format!(
+                "{}: is a symbolic link; refusing to write the export's files through it \
+                 (remove it or choose another output directory)",
+                d.display()
+            )));
+        }
+    }
     for sub in ["meshes", "textures"] {
         if export.files.iter().any(|(p, _)| p.starts_with(sub)) {
             std::fs::create_dir_all(dir.join(sub)).map_err(|e| {

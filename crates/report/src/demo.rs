@@ -159,6 +159,18 @@ pub fn run_demo(
     // Nothing the demo writes may land on its scene, and a read-only location fails now, not
     // after minutes of fitting and rendering.
     sharp_io::check_outputs(&[out_dir], &[scene]).map_err(|e| DemoError(e.to_string()))?;
+    // Nor on any file the scene names (its OBJ, MTL, spectrum files).
+    let scene_files = load_scene(
+        scene,
+        &LoadOptions {
+            grid: Grid::default(),
+            light: None,
+            observer: "cie1931-2".into(),
+        },
+    )
+    .map_err(|e| DemoError(e.to_string()))?
+    .files;
+    sharp_io::check_outputs(&[out_dir], &scene_files).map_err(|e| DemoError(e.to_string()))?;
     for sub in ["bundles", "renders", "maps"] {
         std::fs::create_dir_all(out_dir.join(sub)).map_err(|e| {
             DemoError(format!(

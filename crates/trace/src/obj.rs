@@ -4,7 +4,8 @@
 
 use crate::TraceError;
 use crate::math::Vec3;
-use std::path::Path;
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
 
 /// One polygon face as loaded.
 #[derive(Clone, Debug)]
@@ -19,16 +20,50 @@ pub struct ObjTriangle {
     pub material: String,
 }
 
-/// Reads every face of `path` as triangles.
-pub fn load_obj(path: &Path) -> Result<Vec<ObjTriangle>, TraceError> {
+/// A loaded OBJ: its faces and the material libraries (`mtllib`) it read.
+#[derive(Clone, Debug)]
+pub struct LoadedObj {
+    /// Every face, as triangles.
+    pub triangles: Vec<ObjTriangle>,
+    /// The MTL files read (relative `mtllib` names resolved against the OBJ's directory).
+    pub material_files: Vec<PathBuf>,
+}
+
+/// Reads every face of `path` as triangles. The OBJ and each `mtllib` it names are read
+/// through `sharp_io`'s bounded reader (regular files only, at most the mesh limit), so a
+/// device, a FIFO or a huge file is an error naming it, not a hang or an exhausted memory.
+pub fn load_obj(path: &Path) -> Result<LoadedObj, TraceError> {
     let opts = tobj::LoadOptions {
         single_index: true,
         triangulate: false,
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, materials) = tobj::load_obj(path, &opts)
+    let bytes = sharp_io::read_bounded(path, sharp_io::InputKind::Mesh)
+        .map_err(|e| TraceError::Scene(e.to_string()))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let material_files = RefCell::new(Vec::new());
+    let mtl_error: RefCell<Option<String>> = RefCell::new(None);
+    let load_mtl = |name: &Path| -> tobj::MTLLoadResult {
+        let p = dir.join(name);
+        material_files.borrow_mut().push(p.clone());
+        match sharp_io::read_bounded(&p, sharp_io::InputKind::Mesh) {
+            Ok(mtl) => tobj::load_mtl_buf(&mut std::io::Cursor::new(mtl)),
+            Err(e) => {
+                mtl_error.borrow_mut().get_or_insert(e.to_string());
+                Err(tobj::LoadError::OpenFileFailed)
+            }
+        }
+    };
+    let (models, materials) = tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &opts, load_mtl)
         .map_err(|e| TraceError::Scene(format!("{}: cannot read OBJ: {e}", path.display())))?;
+    if let Some(e) = mtl_error.into_inner() {
+        return Err(TraceError::Scene(format!(
+            "{}: material library: {e}",
+            path.display()
+        )));
+    }
+    let material_files = material_files.into_inner();
     let materials = materials.unwrap_or_default();
     let mut out = Vec::new();
     for model in &models {
@@ -88,5 +123,8 @@ pub fn load_obj(path: &Path) -> Result<Vec<ObjTriangle>, TraceError> {
     if out.is_empty() {
         return Err(TraceError::Scene(format!("{}: no faces", path.display())));
     }
-    Ok(out)
+    Ok(LoadedObj {
+        triangles: out,
+        material_files,
+    })
 }

@@ -163,8 +163,9 @@ pub struct LoadedScene {
     pub material_bases: Vec<Vec<String>>,
     /// Warnings met while loading.
     pub warnings: Vec<Diagnostic>,
-    /// Every file the scene was built from: the scene file, its OBJ and the spectrum files its
-    /// light and materials name (outputs must not be any of them).
+    /// Every file the scene was built from: the scene file, its OBJ, the OBJ's material
+    /// libraries and the spectrum files its light and materials name (outputs must not be any
+    /// of them).
     pub files: Vec<PathBuf>,
 }
 
@@ -181,7 +182,7 @@ fn scene_err(path: &Path, msg: impl std::fmt::Display) -> TraceError {
 /// Reads and builds the scene at `path`.
 pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceError> {
     let text = sharp_io::read_to_string_bounded(path, sharp_io::InputKind::Config)
-        .map_err(|e| scene_err(path, format!("cannot read: {e}")))?;
+        .map_err(|e| TraceError::Scene(e.to_string()))?;
     let file: SceneFile = toml::from_str(&text).map_err(|e| {
         // toml reports a byte span; turn it into line:column.
         let (line, col) = e.span().map(|s| line_col(&text, s.start)).unwrap_or((1, 1));
@@ -408,7 +409,8 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
 
     // Geometry.
     let obj_path = dir.join(&file.obj);
-    let faces = load_obj(&obj_path)?;
+    let obj = load_obj(&obj_path)?;
+    let faces = obj.triangles;
     let mut triangles = Vec::with_capacity(faces.len());
     for f in faces {
         let mat_name = file.objects.get(&f.object).unwrap_or(&f.material);
@@ -426,6 +428,7 @@ pub fn load_scene(path: &Path, opts: &LoadOptions) -> Result<LoadedScene, TraceE
         triangles.push(Triangle::new(f.p[0], f.p[1], f.p[2], m, f.uv));
     }
     let mut files = vec![path.to_path_buf(), obj_path.clone()];
+    files.extend(obj.material_files);
     files.extend(
         sources
             .iter()

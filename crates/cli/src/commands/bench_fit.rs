@@ -181,28 +181,36 @@ pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
         },
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&bench)?);
+        outln!("{}", serde_json::to_string_pretty(&bench)?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!(
+    outln!(
         "reduced vs direct: lights {}, materials {}, {} bounce(s) in the objective, {} threads",
         bench.lights.join(","),
         bench.materials.join(","),
         bench.bounces,
         bench.threads
     );
-    println!(
+    outln!(
         "{:>3} {:>11} {:>11} {:>8} {:>14}",
-        "m", "reduced s", "direct s", "ratio", "rel. cost diff"
+        "m",
+        "reduced s",
+        "direct s",
+        "ratio",
+        "rel. cost diff"
     );
     for t in &bench.solvers {
-        println!(
+        outln!(
             "{:>3} {:>11.4} {:>11.4} {:>7.1}x {:>14.2e}",
-            t.m, t.reduced_s, t.direct_s, t.ratio, t.relative_cost_difference
+            t.m,
+            t.reduced_s,
+            t.direct_s,
+            t.ratio,
+            t.relative_cost_difference
         );
     }
     let w = &bench.whole_fit;
-    println!(
+    outln!(
         "whole fit: {} x {} chips, two bounces, m = {} ({}): fit {:.3} s, evaluation {:.3} s, cond(T) {:.2}, worst p99 {:.3}",
         w.lights.join("+"),
         munsell.len(),

@@ -114,9 +114,9 @@ pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
         }
     }
     if args.json {
-        println!("{json}");
+        outln!("{json}");
     } else {
-        println!(
+        outln!(
             "{} | light {} | {}x{} | {} spp | max depth {} | {} threads",
             report.scene,
             p.loaded.light.name,
@@ -126,9 +126,14 @@ pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
             s.path.max_depth,
             rayon::current_num_threads()
         );
-        println!(
+        outln!(
             "{:<12} {:>9} {:>9} {:>9} {:>9} {:>9}",
-            "carrier", "seconds", "relative", "dE med", "dE p99", "dE max"
+            "carrier",
+            "seconds",
+            "relative",
+            "dE med",
+            "dE p99",
+            "dE max"
         );
         for c in &report.carriers {
             let label = match c.m {
@@ -139,9 +144,10 @@ pub fn run_bench(args: BenchArgs) -> Result<ExitCode> {
                 Some(d) => format!("{:>9.3} {:>9.3} {:>9.3}", d.median, d.p99, d.max),
                 None => format!("{:>9} {:>9} {:>9}", "-", "-", "-"),
             };
-            println!(
+            outln!(
                 "{label:<12} {:>9.2} {:>9.2} {de}",
-                c.seconds, c.relative_cost
+                c.seconds,
+                c.relative_cost
             );
         }
     }

@@ -69,7 +69,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     });
     crate::output::write_atomic_with(&args.out, |w| write_exr_to(&image, &exr_space, w))?;
     crate::output::write_atomic(&png, &png_bytes_srgb(&srgb, args.exposure)?)?;
-    println!(
+    outln!(
         "{} pass(es) of {}x{} | m = {} | {} | wrote {} and {}",
         images.len(),
         image.width,

@@ -198,8 +198,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         warn(w);
     }
     print_outside_fit(&output, args.verbose);
-    // Texture names come from the inputs: none may land on an input either.
-    let texture_paths: Vec<&PathBuf> = output.textures.iter().map(|(p, _)| p).collect();
+    // Texture names come from the inputs: none may land on an input, or on the table.
+    let mut texture_paths: Vec<&PathBuf> = vec![&args.out];
+    texture_paths.extend(output.textures.iter().map(|(p, _)| p));
     crate::output::check_outputs(&texture_paths, &inputs)?;
     for (path, bytes) in &output.textures {
         write_atomic(path, bytes)?;
@@ -316,29 +317,34 @@ pub fn run_bench(args: BenchArgs) -> anyhow::Result<ExitCode> {
     // A pool of 65536 distinct spectra (32 MB at n = 61), cycled: larger than the caches, so
     // memory traffic is part of the measurement.
     let t = sharp_convert::bench::measure(&projector, args.count, 65_536, args.batch, args.runs);
-    println!(
+    outln!(
         "sharp bench convert: {} spectra, n = {}, m = {} ({what}), one thread, best of {}",
-        t.spectra, t.n, t.m, args.runs
+        t.spectra,
+        t.n,
+        t.m,
+        args.runs
     );
-    println!("| path | spectra/s per core |");
-    println!("|---|---|");
-    println!(
+    outln!("| path | spectra/s per core |");
+    outln!("|---|---|");
+    outln!(
         "| batched ({} spectra per matrix-matrix product) | {:.3e} |",
-        t.batch, t.batched_per_second
+        t.batch,
+        t.batched_per_second
     );
-    println!(
+    outln!(
         "| one matrix-vector product per spectrum | {:.3e} |",
         t.single_per_second
     );
     if cfg!(debug_assertions) {
-        println!(
+        outln!(
             "note: this binary has debug assertions on; build with --release for representative numbers"
         );
     }
     let rel = (t.checksum_batched - t.checksum_single).abs() / t.checksum_single.abs().max(1e-300);
-    println!(
+    outln!(
         "(output sums agree to {rel:.1e} relative: {:.6e} vs {:.6e})",
-        t.checksum_batched, t.checksum_single
+        t.checksum_batched,
+        t.checksum_single
     );
     Ok(ExitCode::SUCCESS)
 }

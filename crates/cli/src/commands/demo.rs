@@ -39,13 +39,17 @@ pub fn run(args: Args) -> Result<ExitCode> {
     );
     let report = run_demo(&args.out, &scene, &plan, args.quick)?;
     for section in &report.lights {
-        println!(
+        outln!(
             "\nLight {} (dE00 per pixel vs full spectral, Lab after adaptation to D65)",
             section.light
         );
-        println!(
+        outln!(
             "{:<26} {:>8} {:>22} {:>22} {:>8}",
-            "representation", "cost", "render med/p99/max", "pairs 1-bounce p99", "cond(T)"
+            "representation",
+            "cost",
+            "render med/p99/max",
+            "pairs 1-bounce p99",
+            "cond(T)"
         );
         for row in &section.rows {
             let name = match row.m {
@@ -62,10 +66,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 .relative_cost
                 .map_or("-".to_string(), |c| format!("{c:.2}"));
             let cond = row.cond_t.map_or("-".to_string(), |c| format!("{c:.1}"));
-            println!("{name:<26} {cost:>8} {render:>22} {pairs:>22} {cond:>8}");
+            outln!("{name:<26} {cost:>8} {render:>22} {pairs:>22} {cond:>8}");
         }
     }
-    println!(
+    outln!(
         "\nwrote {} ({:.1} s)",
         args.out.join("report.html").display(),
         report.seconds_total

@@ -203,10 +203,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
             per_light,
             in_sample,
         };
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         if held_out {
-            println!(
+            outln!(
                 "held out ({} of {} light(s), {} of {} material(s) not in the fit):",
                 lights_not_in_fit.len(),
                 lights.len(),
@@ -214,22 +214,22 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 materials.len()
             );
         }
-        print!(
+        out!(
             "{}",
             output::escape_lines(&error_table(&per_light, basis.m()))
         );
         if held_out && !in_sample.is_empty() {
-            println!(
+            outln!(
                 "in sample (the bundle's own fit report, {} material(s), lab {}):",
                 bundle.materials().len(),
                 bundle.report().lab_reference
             );
-            print!(
+            out!(
                 "{}",
                 output::escape_lines(&error_table(&in_sample, basis.m()))
             );
         }
-        println!(
+        outln!(
             "{} on {} light(s) x {} material(s), lab {}, cond(T) of the bundle {:.3}",
             args.bundle.display(),
             lights.len(),

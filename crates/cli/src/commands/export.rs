@@ -102,7 +102,7 @@ fn run_mitsuba(args: Args) -> Result<ExitCode> {
         &args.out,
         &[args.scene.as_path(), args.bundle.as_path()],
     )?;
-    println!(
+    outln!(
         "{} | light {} | m = {} in {} pass(es) | {} files | spectral light scale {:.6} | wrote {}",
         args.scene.display(),
         export.light,

@@ -289,9 +289,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let table = fit_summary(&run, &out);
     if args.json {
         eprint!("{table}");
-        println!("{}", serde_json::to_string_pretty(&run.report)?);
+        outln!("{}", serde_json::to_string_pretty(&run.report)?);
     } else {
-        print!("{table}");
+        out!("{table}");
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -3,7 +3,6 @@
 use anyhow::Result;
 use sharp_basis::{BounceErrors, ErrorStats};
 use sharp_bundle::Bundle;
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -30,13 +29,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         // Every string of the summary came from the file: escape control characters.
         crate::output::escape_lines(&describe(&bundle, &args.bundle.display().to_string()))
     };
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-        // `sharp inspect --json | head` closes the pipe early; that is not an error.
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
-        Err(e) => Err(e.into()),
-        Ok(()) => Ok(ExitCode::SUCCESS),
-    }
+    out!("{text}");
+    Ok(ExitCode::SUCCESS)
 }
 
 fn stats_cells(s: Option<&ErrorStats>) -> String {

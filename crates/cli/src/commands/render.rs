@@ -351,7 +351,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         xyz_to_rgb_image(&r.image, &RgbSpace::srgb()).0
     };
     write_atomic(&png_path, &png_bytes_srgb(&srgb, args.exposure)?)?;
-    println!(
+    outln!(
         "{} | {} | light {} | {}x{} | {} spp | {:.2} s ({:.4} s/spp) | wrote {} and {}",
         p.loaded.name,
         choice.label(),
@@ -383,7 +383,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             .context("no pixel of the render is comparable with the reference")?;
         let scale = nice_scale(stats.p99);
         write_atomic(map, &de_map_png(s.width, s.height, &de, scale)?)?;
-        println!(
+        outln!(
             "dE00 vs {}: median {:.3}, p99 {:.3}, max {:.3} (map {} scaled 0-{scale})",
             reference.display(),
             stats.median,

@@ -51,7 +51,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             let (table, report) = CoefficientTable::build(&args.space, args.res)?;
             let bytes = encode_rgb2spec(&table);
             crate::output::write_atomic(out, &bytes)?;
-            println!(
+            outln!(
                 "{}: {}^3 table for {} ({} entries, {} out of a reflectance's reach, largest other fit residual {:.1e} ΔE76) built in {:.1} s, {} bytes",
                 out.display(),
                 table.res,
@@ -69,7 +69,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             let extra = std::fs::metadata(path)
                 .map(|m| m.len().saturating_sub(rgb2spec_file_size(table.res) as u64))
                 .unwrap_or(0);
-            println!(
+            outln!(
                 "{}: {}^3 rgb2spec table, read for {}{}",
                 path.display(),
                 table.res,
@@ -88,7 +88,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let colours = in_gamut_lattice(&up.colorimetry, CHECK_STEPS);
     let rt = round_trip(&up, &colours)
         .context("no colour of the lattice is in the space's reflectance gamut")?;
-    println!(
+    outln!(
         "round trip under {} over {} in-gamut colours of an {n}^3 lattice (ΔE00): table + polish max {:.2e} at {:?}; table interpolation alone median {:.3}, p99 {:.3}, max {:.3}",
         up.colorimetry.illuminant,
         colours.len(),

@@ -138,7 +138,7 @@ fn import(args: ImportArgs) -> anyhow::Result<ExitCode> {
             let csv = export::to_wide_csv(&set);
             write_atomic(&args.out, csv.as_bytes())
                 .with_context(|| format!("writing {}", args.out.display()))?;
-            println!(
+            outln!(
                 "wrote {}: {} spectra on {grid} ({} samples)",
                 args.out.display(),
                 set.len(),
@@ -180,7 +180,7 @@ fn check(args: CheckArgs) -> anyhow::Result<ExitCode> {
                         export::format_wavelength(max)
                     ),
                 };
-                println!(
+                outln!(
                     "{}: {status}: {format}, {} spectra, {}-{} nm, {step}",
                     r.path.display(),
                     s.spectra,
@@ -188,13 +188,13 @@ fn check(args: CheckArgs) -> anyhow::Result<ExitCode> {
                     export::format_wavelength(s.max_nm)
                 );
             }
-            None => println!("{}: {status}", r.path.display()),
+            None => outln!("{}: {status}", r.path.display()),
         }
     }
     let cross = load::duplicate_names(&reports);
     report(&cross);
     errors += cross.len();
-    println!(
+    outln!(
         "{} file(s), {errors} error(s), {warnings} warning(s) on grid {grid}",
         reports.len()
     );

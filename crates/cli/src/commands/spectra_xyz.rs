@@ -164,9 +164,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 lab: c.lab.to_array(),
             })
             .collect();
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        println!(
+        outln!(
             "# {} {} {white_text}; observer {}, grid {grid}",
             colours.len(),
             if matches!(args.kind, KindArg::Reflectance) {
@@ -176,26 +176,43 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             },
             observer.name
         );
-        print_table(&colours);
+        print_table(&colours)?;
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_table(colours: &[SpectrumColour]) {
+fn print_table(colours: &[SpectrumColour]) -> anyhow::Result<()> {
     let w = colours
         .iter()
         .map(|c| c.name.chars().count())
         .max()
         .unwrap_or(0)
         .max(4);
-    println!(
+    outln!(
         "{:<w$}  {:>9} {:>9} {:>9}  {:>8} {:>8}  {:>8} {:>8} {:>8}",
-        "name", "X", "Y", "Z", "x", "y", "L*", "a*", "b*"
+        "name",
+        "X",
+        "Y",
+        "Z",
+        "x",
+        "y",
+        "L*",
+        "a*",
+        "b*"
     );
     for c in colours {
-        println!(
+        outln!(
             "{:<w$}  {:>9.4} {:>9.4} {:>9.4}  {:>8.5} {:>8.5}  {:>8.3} {:>8.3} {:>8.3}",
-            c.name, c.xyz.x, c.xyz.y, c.xyz.z, c.xy[0], c.xy[1], c.lab.l, c.lab.a, c.lab.b
+            c.name,
+            c.xyz.x,
+            c.xyz.y,
+            c.xyz.z,
+            c.xy[0],
+            c.xy[1],
+            c.lab.l,
+            c.lab.a,
+            c.lab.b
         );
     }
+    Ok(())
 }
