@@ -583,64 +583,40 @@ fn codegen_blobs_may_not_overwrite_the_bundle_the_output_or_each_other() {
 
 #[test]
 fn files_a_scene_names_are_inputs_of_fit_render_and_bench_render() {
+    use std::ffi::OsString;
     let dir = tempfile::tempdir().unwrap();
     let scene = small_scene(dir.path());
     let before = snapshot(dir.path());
     let d = |n: &str| dir.path().join(n);
-    let cases: Vec<Vec<std::ffi::OsString>> = vec![
+    let small = ["--spp", "1", "--size", "8x8"];
+    let mut fit: Vec<OsString> = vec!["fit".into(), "--scene".into(), scene.clone().into()];
+    fit.extend(["--m", "3", "--out"].map(OsString::from));
+    fit.push(d("s.obj").into());
+    let mut render: Vec<OsString> = vec!["render".into(), scene.clone().into()];
+    render.extend(["--carrier", "spectral"].map(OsString::from));
+    render.extend(small.map(OsString::from));
+    render.extend([
+        "--out".into(),
+        d("r.exr").into(),
+        "--spectral-out".into(),
+        d("lamp.csv").into(),
+    ]);
+    let bench_report_to = |target: PathBuf| -> Vec<OsString> {
+        let mut v: Vec<OsString> = vec!["bench".into(), "render".into(), scene.clone().into()];
+        v.extend(["--m", "3"].map(OsString::from));
+        v.extend(small.map(OsString::from));
+        v.extend(["--json-out".into(), target.into()]);
+        v
+    };
+    let cases: Vec<Vec<OsString>> = vec![
         // The OBJ as the bundle of a scene fit.
-        vec![
-            "fit".into(),
-            "--scene".into(),
-            scene.clone().into(),
-            "--m".into(),
-            "3".into(),
-            "--out".into(),
-            d("s.obj").into(),
-        ],
+        fit,
         // The lamp's spectrum file as the spectral EXR of a render.
-        vec![
-            "render".into(),
-            scene.clone().into(),
-            "--carrier".into(),
-            "spectral".into(),
-            "--spp".into(),
-            "1".into(),
-            "--size".into(),
-            "8x8".into(),
-            "--out".into(),
-            d("r.exr").into(),
-            "--spectral-out".into(),
-            d("lamp.csv").into(),
-        ],
+        render,
         // The scene file itself as bench render's JSON report, refused before any fit.
-        vec![
-            "bench".into(),
-            "render".into(),
-            scene.clone().into(),
-            "--m".into(),
-            "3".into(),
-            "--spp".into(),
-            "1".into(),
-            "--size".into(),
-            "8x8".into(),
-            "--json-out".into(),
-            scene.clone().into(),
-        ],
+        bench_report_to(scene.clone()),
         // The OBJ as bench render's JSON report.
-        vec![
-            "bench".into(),
-            "render".into(),
-            scene.clone().into(),
-            "--m".into(),
-            "3".into(),
-            "--spp".into(),
-            "1".into(),
-            "--size".into(),
-            "8x8".into(),
-            "--json-out".into(),
-            d("s.obj").into(),
-        ],
+        bench_report_to(d("s.obj")),
     ];
     for args in cases {
         let (o, err) = run(sharp().args(&args));

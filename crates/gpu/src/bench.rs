@@ -246,6 +246,14 @@ fn spectral_buffer_layout(
     )
 }
 
+/// Where a row with this buffer layout (none: a texture) keeps its materials.
+fn storage_of(buffer_layout: Option<&BufferLayout>) -> Storage {
+    match buffer_layout {
+        None => Storage::Texture,
+        Some(_) => Storage::Buffer,
+    }
+}
+
 /// Uploads the materials of `carrier` under `packing` (a texture, or storage buffers of
 /// `buffer_layout`) and compiles its pass.
 fn prepare(
@@ -258,10 +266,7 @@ fn prepare(
     let rep = carrier.rep;
     let layers = rep.layers(packing);
     let limits = gpu.device.limits();
-    let storage = match buffer_layout {
-        None => Storage::Texture,
-        Some(_) => Storage::Buffer,
-    };
+    let storage = storage_of(buffer_layout.as_ref());
     if storage == Storage::Texture && layers as u32 > limits.max_texture_array_layers
         || scene.width > limits.max_texture_dimension_2d
         || scene.height > limits.max_texture_dimension_2d
@@ -431,11 +436,7 @@ pub fn run_quad(
     let mut prepared = Vec::with_capacity(plan.len());
     for &(c, p, layout) in &plan {
         let carrier = &carriers_list[c].0;
-        let storage = if layout.is_some() {
-            Storage::Buffer
-        } else {
-            Storage::Texture
-        };
+        let storage = storage_of(layout.as_ref());
         progress(&format!(
             "preparing {} {} {}",
             carrier.rep.kind(),

@@ -92,16 +92,13 @@ impl BufferLayout {
 
     /// WGSL declarations of the buffers, `materials_0`, `materials_1`, ...
     pub fn wgsl_declarations(&self) -> String {
-        let element = match self.format {
-            TexelFormat::Rgba32uiH8 => "vec4<u32>",
-            TexelFormat::Rgba32f | TexelFormat::Rgba16f => "vec4<f32>",
-        };
         let mut s = String::new();
         for k in 0..self.buffers() {
             let _ = writeln!(
                 s,
-                "@group(0) @binding({}) var<storage, read> materials_{k}: array<{element}>;",
-                FIRST_BINDING + k as u32
+                "@group(0) @binding({}) var<storage, read> materials_{k}: array<vec4<{}>>;",
+                FIRST_BINDING + k as u32,
+                self.format.wgsl_sampled_type()
             );
         }
         s
